@@ -1,0 +1,3 @@
+from sernav.cli import main
+
+main()
