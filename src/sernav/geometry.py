@@ -87,6 +87,17 @@ def plan_to_start_frame(
     return (dx * fx + dz * fz, dx * rx + dz * rz)
 
 
+def episode_to_plan(
+    point_xy: tuple[float, float], start_xz: tuple[float, float], start_yaw: float
+) -> tuple[float, float]:
+    """Episode-frame point ``(x forward, y left)`` -> plan ``(x, z)``: inverse of
+    :func:`plan_to_start_frame` composed with the gps -> episode mapping."""
+    forward, right = point_xy[0], -point_xy[1]
+    fx, fz = yaw_forward_plan(start_yaw)
+    rx, rz = -fz, fx
+    return (start_xz[0] + forward * fx + right * rx, start_xz[1] + forward * fz + right * rz)
+
+
 def relative_yaw(yaw: float, start_yaw: float) -> float:
     """Habitat's ``compass``: yaw relative to the start, left positive, in ``[-pi, pi)``."""
     return wrap_angle(yaw - start_yaw)
