@@ -1,0 +1,97 @@
+"""``sernav relations``: check relation sets and generate them with an LLM endpoint.
+
+A :class:`typer.Typer` sub-app; the main command mounts it with
+``app.add_typer(relations_app, name="relations")``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, NoReturn
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+
+from sernav.errors import SernavError
+
+app = typer.Typer(
+    name="relations",
+    help="SER-Nav relation sets: check one, or generate one with an LLM endpoint.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+
+_console = Console(stderr=True)
+
+
+def _fail(exc: SernavError) -> NoReturn:
+    _console.print(f"[red]error:[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
+    raise typer.Exit(code=2)
+
+
+@app.command("generate")
+def generate(
+    endpoint: Annotated[
+        str, typer.Option(help="OpenAI-compatible API base URL; POSTs {URL}/chat/completions.")
+    ],
+    model: Annotated[str, typer.Option(help="Model name sent in each request.")],
+    vocabulary: Annotated[str, typer.Option(help="Goal vocabulary: hm3d or mp3d.")],
+    out: Annotated[Path, typer.Option(help="Relation YAML file to write.")],
+    api_key_file: Annotated[
+        Path | None, typer.Option(help="File holding the API key (sent as a Bearer token).")
+    ] = None,
+    timeout: Annotated[
+        float | None, typer.Option(help="Seconds to wait for each reply (default 120).")
+    ] = None,
+) -> None:
+    """Ask an LLM for the relations of every target (one request per target) and write a
+    validated relation file, loadable with --relations FILE."""
+    from sernav.config import validate_model
+    from sernav.policy.sernav.relations_llm import (
+        RelationGenerationConfig,
+        generate_relations,
+        read_api_key,
+        write_generated,
+    )
+
+    try:
+        fields: dict[str, Any] = {"endpoint": endpoint, "model": model, "vocabulary": vocabulary}
+        if timeout is not None:
+            fields["timeout_s"] = timeout
+        config = validate_model(RelationGenerationConfig, fields, "relations generate")
+        api_key = read_api_key(api_key_file) if api_key_file is not None else None
+        generated = generate_relations(config, api_key)
+        written = write_generated(generated, out)
+        for warning in generated.warnings:
+            _console.print(
+                f"[yellow]warning:[/yellow] {escape(warning)}", highlight=False, soft_wrap=True
+            )
+        _console.print(
+            f"{vocabulary}: {len(written.targets)} targets, {len(generated.warnings)} names "
+            f"dropped -> {out}",
+            highlight=False,
+            soft_wrap=True,
+        )
+        print(out)
+    except SernavError as exc:
+        _fail(exc)
+
+
+@app.command("check")
+def check(
+    source: Annotated[str, typer.Argument(help="default | random:SEED | FILE.")],
+    vocabulary: Annotated[str, typer.Option(help="Goal vocabulary: hm3d or mp3d.")],
+) -> None:
+    """Validate a relation set and print its size per target."""
+    from sernav.policy.sernav.relations import load_relations
+
+    try:
+        relations = load_relations(source, vocabulary)
+    except SernavError as exc:
+        _fail(exc)
+    print(f"{relations.source} ({relations.vocabulary}): target synonyms context distractors")
+    for name, rel in relations.targets.items():
+        n_syn, n_ctx, n_dis = rel.sizes()
+        print(f"{name} {n_syn} {n_ctx} {n_dis}")

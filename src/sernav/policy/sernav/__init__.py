@@ -1,0 +1,1 @@
+"""The SER-Nav decision layer: relation sets, object evidence, propagation, scoring."""
