@@ -1,0 +1,70 @@
+"""Grid axes: the names an experiment may vary, and where each lives in an EvalConfig."""
+
+from __future__ import annotations
+
+import math
+from typing import Final, Literal, get_args
+
+Axis = Literal[
+    "agent", "variant", "dataset", "split", "noise", "noise_scale", "relations", "radius", "theta"
+]
+Scalar = str | int | float
+AXES: Final[tuple[str, ...]] = get_args(Axis)
+
+#: Axis name -> dotted path of the EvalConfig field it sets.
+AXIS_PATHS: Final[dict[str, str]] = {
+    "agent": "agent.name",
+    "variant": "agent.variant",
+    "dataset": "dataset",
+    "split": "split",
+    "noise": "perception.noise",
+    "noise_scale": "perception.noise_scale",
+    "relations": "agent.relations",
+    "radius": "agent.radius",
+    "theta": "agent.theta",
+}
+#: Axes whose values are numbers (plotted on a numeric x axis, compared with a tolerance).
+NUMERIC_AXES: Final = frozenset({"noise_scale", "radius", "theta"})
+#: Axes whose value may name a file (relative paths are taken from the config's folder).
+FILE_AXES: Final = frozenset({"dataset", "noise", "relations"})
+FILE_SUFFIXES: Final = (".yaml", ".yml", ".json", ".json.gz")
+
+
+def looks_like_file(value: str) -> bool:
+    """Whether an axis value names a file rather than a built-in (``hm3d-like``, ``gdino``)."""
+    return value.endswith(FILE_SUFFIXES)
+
+
+def same_value(a: Scalar, b: Scalar) -> bool:
+    """Axis values are equal (numbers within 1e-9, so 2.3 from YAML matches 2.3)."""
+    if isinstance(a, int | float) and isinstance(b, int | float):
+        return math.isclose(float(a), float(b), rel_tol=0.0, abs_tol=1e-9)
+    return str(a) == str(b)
+
+
+def format_value(value: Scalar) -> str:
+    """Short text of an axis value for labels and ids (``2.3``, ``1``, ``gdino``)."""
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+def read_axis(data: dict[str, object], axis: str) -> object:
+    """The value at an axis's dotted path in a config dict."""
+    node: object = data
+    for part in AXIS_PATHS[axis].split("."):
+        assert isinstance(node, dict)
+        node = node[part]
+    return node
+
+
+def write_axis(data: dict[str, object], axis: str, value: Scalar) -> None:
+    """Set the value at an axis's dotted path in a config dict (creating sub-dicts)."""
+    *parents, leaf = AXIS_PATHS[axis].split(".")
+    node = data
+    for part in parents:
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise TypeError(f"{part} is not a mapping")
+        node = child
+    node[leaf] = value

@@ -1,0 +1,146 @@
+"""Execution backends: run episode tasks and yield their records as they finish.
+
+``local``: a process pool on this machine (``workers`` processes, spawn start method), or
+the calling process itself for one worker. ``ray``: one actor per worker on a Ray cluster
+(``ray.init(address=...)``) or on a local Ray instance started for the run. Both run the
+same :class:`~sernav.experiments.harness.worker.CellWorker`, so a task's record is the same
+whichever backend, worker or order runs it.
+"""
+
+from __future__ import annotations
+
+import importlib
+import multiprocessing
+from collections import deque
+from collections.abc import Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from typing import Any, Literal, Protocol
+
+from sernav.errors import ConfigError
+from sernav.experiments.harness.worker import CellTask, CellWorker
+
+BackendName = Literal["local", "ray"]
+#: Tasks kept in flight per worker (bounded, so an interrupted run loses little).
+IN_FLIGHT_PER_WORKER = 2
+
+
+class Backend(Protocol):
+    def run(self, tasks: Sequence[CellTask]) -> Iterator[dict[str, Any]]: ...
+
+
+# ----------------------------------------------------------------------------- local
+
+# The worker of a pool process, set by its initializer: ProcessPoolExecutor offers no other
+# place for per-process state. Never set in the parent process.
+_PROCESS_WORKER: CellWorker | None = None
+
+
+def _init_process() -> None:
+    global _PROCESS_WORKER
+    _PROCESS_WORKER = CellWorker()
+
+
+def _run_in_process(task: CellTask) -> dict[str, Any]:
+    assert _PROCESS_WORKER is not None, "pool process not initialised"
+    return _PROCESS_WORKER.run(task)
+
+
+@dataclass(frozen=True)
+class LocalBackend:
+    workers: int = 1
+
+    def run(self, tasks: Sequence[CellTask]) -> Iterator[dict[str, Any]]:
+        if not tasks:
+            return
+        if self.workers == 1 or len(tasks) == 1:
+            worker = CellWorker()
+            try:
+                for task in tasks:
+                    yield worker.run(task)
+            finally:
+                worker.close()
+            return
+        n = min(self.workers, len(tasks))
+        pool = ProcessPoolExecutor(
+            max_workers=n,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_init_process,
+        )
+        queue = deque(tasks)
+        futures: set[Future[dict[str, Any]]] = set()
+        try:
+            while queue or futures:
+                while queue and len(futures) < IN_FLIGHT_PER_WORKER * n:
+                    futures.add(pool.submit(_run_in_process, queue.popleft()))
+                finished, futures = wait(futures, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    yield fut.result()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+# ------------------------------------------------------------------------------- ray
+
+
+def import_ray() -> Any:
+    """The ``ray`` module, or a one-line error telling how to install it."""
+    try:
+        return importlib.import_module("ray")
+    except ImportError as exc:
+        raise ConfigError(
+            "the ray backend needs Ray: pip install 'sernav[ray]' (or pip install ray)"
+        ) from exc
+
+
+@dataclass(frozen=True)
+class RayBackend:
+    """``address``: a running cluster (``"auto"``, ``"ray://host:10001"``); None starts a
+    local Ray instance with ``workers`` CPUs for the run and shuts it down afterwards.
+    On a cluster every node needs sernav installed; named datasets are built into each
+    node's cache on first use."""
+
+    workers: int = 1
+    address: str | None = None
+
+    def run(self, tasks: Sequence[CellTask]) -> Iterator[dict[str, Any]]:
+        if not tasks:
+            return
+        ray = import_ray()
+        started = not ray.is_initialized()
+        if started:
+            if self.address is None:
+                ray.init(num_cpus=self.workers, include_dashboard=False, log_to_driver=False)
+            else:
+                ray.init(address=self.address, log_to_driver=False)
+        actor_class = ray.remote(num_cpus=1)(CellWorker)
+        actors = [actor_class.remote() for _ in range(min(self.workers, len(tasks)))]
+        queue = deque(tasks)
+        idle = deque(actors)
+        in_flight: dict[Any, Any] = {}
+        try:
+            while queue or in_flight:
+                while queue and idle:
+                    actor = idle.popleft()
+                    in_flight[actor.run.remote(queue.popleft())] = actor
+                done, _ = ray.wait(list(in_flight), num_returns=1)
+                for ref in done:
+                    idle.append(in_flight.pop(ref))
+                    yield ray.get(ref)
+        finally:
+            for actor in actors:
+                ray.kill(actor)
+            if started:
+                ray.shutdown()
+
+
+def make_backend(name: str, workers: int, address: str | None = None) -> Backend:
+    if workers < 1:
+        raise ConfigError(f"--workers {workers}: need at least one worker")
+    if name == "local":
+        if address is not None:
+            raise ConfigError("--ray-address is only used with --backend ray")
+        return LocalBackend(workers)
+    if name == "ray":
+        return RayBackend(workers, address)
+    raise ConfigError(f"--backend {name}: expected local or ray")

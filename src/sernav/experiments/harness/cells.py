@@ -1,0 +1,128 @@
+"""Cells: the grid of an experiment expanded into complete evaluation configs.
+
+A cell's id is readable and content-addressed, e.g. ``sernav-no_activation-hm3d-like-val-
+1a2b3c4d``: the hash covers everything that defines its results (the EvalConfig's run
+identity, with any file it names replaced by the hash of the file's content), so the same
+cell in two experiments, or in two checkouts, has the same id and is run once.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sernav.config import validate_model
+from sernav.experiments.config import EvalConfig
+from sernav.experiments.harness.axes import (
+    AXES,
+    FILE_AXES,
+    Scalar,
+    looks_like_file,
+    read_axis,
+    write_axis,
+)
+from sernav.experiments.harness.spec import ExperimentSpec
+from sernav.policy.registry import AGENTS
+
+
+@dataclass(frozen=True)
+class Cell:
+    id: str
+    #: The cell's evaluation config, with file paths resolved against the config's folder.
+    config: EvalConfig
+    #: Every axis's value as written in the experiment config (after ``--set`` pins).
+    axes: dict[str, Scalar]
+    #: What defines the cell's results (portable: files are named by their content hash).
+    identity: dict[str, Any]
+    #: Why the cell cannot run now (agent not registered, file missing), else None.
+    unavailable: str | None = None
+
+
+def expand_cells(
+    spec: ExperimentSpec,
+    config_dir: Path,
+    pins: Mapping[str, Scalar] | None = None,
+    source: str = "experiment",
+) -> list[Cell]:
+    """All distinct cells of ``spec`` in grid order; ``pins`` fix axes in every cell."""
+    cells: dict[str, Cell] = {}
+    for g, grid in enumerate(spec.grids):
+        axes = list(grid)
+        for combo in itertools.product(*(grid[a] for a in axes)):
+            data: dict[str, Any] = copy.deepcopy(spec.base)
+            for axis, value in zip(axes, combo, strict=True):
+                write_axis(data, axis, value)
+            for pinned, pin_value in (pins or {}).items():
+                write_axis(data, pinned, pin_value)
+            cell = _make_cell(data, config_dir, f"{source}: grids.{g}")
+            cells.setdefault(cell.id, cell)
+    return list(cells.values())
+
+
+def _make_cell(data: dict[str, Any], config_dir: Path, where: str) -> Cell:
+    written = validate_model(EvalConfig, data, where)
+    dump = written.model_dump(mode="json")
+    axes: dict[str, Scalar] = {}
+    for axis in AXES:
+        value = read_axis(dump, axis)
+        assert isinstance(value, str | int | float)
+        axes[axis] = value
+    resolved_data = copy.deepcopy(dump)
+    missing: list[str] = []
+    for axis in sorted(FILE_AXES):
+        value = axes[axis]
+        if isinstance(value, str) and looks_like_file(value):
+            path = Path(value) if Path(value).is_absolute() else config_dir / value
+            write_axis(resolved_data, axis, str(path))
+            if not path.is_file():
+                missing.append(f"{axis} file {path} not found")
+    config = validate_model(EvalConfig, resolved_data, where)
+    identity = portable_identity(config)
+    cell_id = cell_id_for(config, identity)
+    reason: str | None = None
+    if config.agent.name not in AGENTS:
+        reason = (
+            f"agent '{config.agent.name}' is not registered yet (available: {', '.join(AGENTS)})"
+        )
+    elif missing:
+        reason = missing[0]
+    return Cell(id=cell_id, config=config, axes=axes, identity=identity, unavailable=reason)
+
+
+def portable_identity(config: EvalConfig) -> dict[str, Any]:
+    """``config.run_identity()`` with every file-valued axis replaced by ``name#sha256:...``
+    of the file's content, so the identity does not depend on where the checkout lives."""
+    identity = config.run_identity()
+    for axis in sorted(FILE_AXES):
+        value = read_axis(identity, axis)
+        if isinstance(value, str) and looks_like_file(value):
+            write_axis(identity, axis, file_token(Path(value)))
+    return identity
+
+
+def file_token(path: Path) -> str:
+    if not path.is_file():
+        return f"{path.name}#missing"
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    return f"{path.name}#sha256:{digest}"
+
+
+def cell_id_for(config: EvalConfig, identity: dict[str, Any]) -> str:
+    blob = json.dumps(identity, sort_keys=True).encode("utf-8")
+    digest = hashlib.sha256(blob).hexdigest()[:8]
+    agent: str = config.agent.name
+    if config.agent.variant != "full":
+        agent = f"{agent}-{config.agent.variant}"
+    dataset = Path(config.dataset).name.split(".")[0]
+    return f"{agent}-{dataset}-{config.split}-{digest}"
+
+
+def episode_key(cell_id: str, episode_id: str) -> str:
+    """Key of one episode of one cell in the shared results store."""
+    return f"{cell_id}/{episode_id}"

@@ -1,0 +1,159 @@
+"""Run an experiment: expand its cells, run the missing episodes on a backend, report.
+
+Layout of an output folder ``DIR`` (shared by any number of experiments):
+
+- ``DIR/results.jsonl``: the results store, one line per finished episode, keyed
+  ``"<cell-id>/<episode-id>"`` (see :mod:`sernav.experiments.store`);
+- ``DIR/cells.json``: every cell ever run there, with its identity and axis values;
+- ``DIR/<experiment-name>/``: ``report.md``, ``summary.csv``, ``summary.json``,
+  ``episodes.csv`` and ``plots/*.png``.
+
+Rerunning on the same folder resumes: an episode already in the store is never run again.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sernav.experiments.harness.aggregate import CellSummary, summarize_cell
+from sernav.experiments.harness.axes import Scalar
+from sernav.experiments.harness.backends import make_backend
+from sernav.experiments.harness.cells import Cell, episode_key, expand_cells
+from sernav.experiments.harness.report import RunInfo, write_report
+from sernav.experiments.harness.spec import ExperimentSpec
+from sernav.experiments.harness.worker import CellTask
+from sernav.experiments.store import ResultsStore
+from sernav.sim.factory import resolve_dataset
+
+ProgressFn = Callable[[int, int], None]
+STORE_FILE = "results.jsonl"
+CELLS_FILE = "cells.json"
+
+
+@dataclass(frozen=True)
+class ExperimentOutcome:
+    spec: ExperimentSpec
+    report_dir: Path
+    summaries: list[CellSummary]
+    new_episodes: int
+    wall_seconds: float
+    files: dict[str, Path]
+
+
+@dataclass(frozen=True)
+class _Split:
+    split_file: Path
+    episode_ids: tuple[str, ...]
+
+
+def run_experiment(
+    spec: ExperimentSpec,
+    out_dir: Path,
+    *,
+    config_dir: Path,
+    episodes: int | None = None,
+    workers: int = 1,
+    backend: str = "local",
+    ray_address: str | None = None,
+    pins: Mapping[str, Scalar] | None = None,
+    progress: ProgressFn | None = None,
+    notify: Callable[[str], None] | None = None,
+    source: str = "experiment",
+) -> ExperimentOutcome:
+    """Run the episodes of ``spec`` missing from ``out_dir`` and write its report.
+
+    ``episodes``: only the first N episodes of each cell's split; ``pins``: fix axes in
+    every cell (``{"split": "val-mini"}``); ``config_dir``: where relative file paths of the
+    config point from. Cells that cannot run (agent not registered yet, relation file
+    missing) are reported as not run, with the reason.
+    """
+    t0 = time.perf_counter()
+    runner = make_backend(backend, workers, ray_address)
+    cells = expand_cells(spec, config_dir, pins, source)
+    for cell in cells:
+        if cell.unavailable is not None and notify is not None:
+            notify(f"{cell.id}: not run: {cell.unavailable}")
+    runnable = [c for c in cells if c.unavailable is None]
+    splits = _resolve_splits(runnable)
+    wanted = {c.id: _wanted(splits[_split_key(c)], episodes) for c in runnable}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    _record_cells(out_dir / CELLS_FILE, runnable)
+    store = ResultsStore(out_dir / STORE_FILE)
+    tasks = [
+        CellTask(c.id, c.config.model_dump_json(), str(splits[_split_key(c)].split_file), i)
+        for c in runnable
+        for i, ep_id in enumerate(wanted[c.id])
+        if episode_key(c.id, ep_id) not in store
+    ]
+    total = sum(len(w) for w in wanted.values())
+    done = total - len(tasks)
+    if progress is not None:
+        progress(done, total)
+    for record in runner.run(tasks):
+        store.append(record)
+        done += 1
+        if progress is not None:
+            progress(done, total)
+    summaries = _summaries(cells, wanted, store)
+    wall = time.perf_counter() - t0
+    info = RunInfo.here(backend, workers, episodes, len(tasks), wall)
+    report_dir = out_dir / spec.name
+    files = write_report(spec, summaries, report_dir, info)
+    return ExperimentOutcome(spec, report_dir, summaries, len(tasks), wall, files)
+
+
+def _split_key(cell: Cell) -> tuple[str, str, int | None]:
+    c = cell.config
+    return (c.dataset, c.split, c.dataset_seed)
+
+
+def _resolve_splits(cells: Sequence[Cell]) -> dict[tuple[str, str, int | None], _Split]:
+    """Build (or find in the cache) every split the cells use, in the calling process, so
+    that workers only load finished files."""
+    out: dict[tuple[str, str, int | None], _Split] = {}
+    for cell in cells:
+        key = _split_key(cell)
+        if key in out:
+            continue
+        data = resolve_dataset(key[0], key[1], seed=key[2])
+        split_file = data.root / data.split / f"{data.split}.json.gz"
+        out[key] = _Split(split_file, tuple(e.episode_id for e in data.episodes))
+    return out
+
+
+def _wanted(split: _Split, episodes: int | None) -> tuple[str, ...]:
+    return split.episode_ids if episodes is None else split.episode_ids[:episodes]
+
+
+def _record_cells(path: Path, cells: Sequence[Cell]) -> None:
+    known: dict[str, Any] = {}
+    if path.exists():
+        try:
+            known = json.loads(path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError:
+            known = {}
+    for cell in cells:
+        known[cell.id] = {"identity": cell.identity, "axes": cell.axes}
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(known, indent=2, sort_keys=True), encoding="utf-8")
+    tmp.replace(path)
+
+
+def _summaries(
+    cells: Sequence[Cell], wanted: Mapping[str, tuple[str, ...]], store: ResultsStore
+) -> list[CellSummary]:
+    by_cell: dict[str, list[dict[str, Any]]] = {}
+    for record in store.records():
+        by_cell.setdefault(str(record.get("cell", "")), []).append(record)
+    out: list[CellSummary] = []
+    for cell in cells:
+        ids = wanted.get(cell.id, ())
+        keys = {episode_key(cell.id, e) for e in ids}
+        records = [r for r in by_cell.get(cell.id, []) if r["key"] in keys]
+        out.append(summarize_cell(cell, records, len(ids)))
+    return out

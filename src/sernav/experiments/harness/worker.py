@@ -1,0 +1,68 @@
+"""The unit of work (one episode of one cell) and the object that runs it in a process."""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sernav.experiments.config import EvalConfig
+from sernav.experiments.harness.cells import episode_key
+from sernav.experiments.runner import EpisodeRunner
+from sernav.sim.dataset import ObjectNavDataset
+
+#: Runners (env + renderer + perception) a worker keeps for the cells it ran last.
+RUNNER_CACHE = 4
+
+
+@dataclass(frozen=True)
+class CellTask:
+    """One episode of one cell; plain data, so it pickles to a process or a Ray actor."""
+
+    cell_id: str
+    config_json: str
+    split_file: str
+    index: int
+
+
+class CellWorker:
+    """Runs :class:`CellTask`s; one per worker process (or Ray actor).
+
+    Keeps loaded splits and the :class:`EpisodeRunner` of its most recently used cells.
+    Results do not depend on which worker runs a task or in which order: every random choice
+    of an episode is seeded from the cell's seed and the episode id.
+    """
+
+    def __init__(self, cache_size: int = RUNNER_CACHE) -> None:
+        self._cache_size = cache_size
+        self._runners: OrderedDict[str, EpisodeRunner] = OrderedDict()
+        self._datasets: dict[str, ObjectNavDataset] = {}
+
+    def run(self, task: CellTask) -> dict[str, Any]:
+        runner = self._runner(task)
+        record = runner.run(task.index)
+        record["key"] = episode_key(task.cell_id, str(record["episode_id"]))
+        record["cell"] = task.cell_id
+        return record
+
+    def close(self) -> None:
+        while self._runners:
+            _, runner = self._runners.popitem(last=False)
+            runner.close()
+
+    def _runner(self, task: CellTask) -> EpisodeRunner:
+        runner = self._runners.get(task.cell_id)
+        if runner is not None:
+            self._runners.move_to_end(task.cell_id)
+            return runner
+        data = self._datasets.get(task.split_file)
+        if data is None:
+            data = ObjectNavDataset.load(Path(task.split_file))
+            self._datasets[task.split_file] = data
+        runner = EpisodeRunner(EvalConfig.model_validate_json(task.config_json), data)
+        self._runners[task.cell_id] = runner
+        while len(self._runners) > self._cache_size:
+            _, old = self._runners.popitem(last=False)
+            old.close()
+        return runner
