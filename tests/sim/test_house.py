@@ -8,6 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
+from tests.houses import two_rooms_dict
 
 from sernav.errors import ConfigError
 from sernav.sim.house import (
@@ -19,7 +20,6 @@ from sernav.sim.house import (
     save_house,
     structural_elements,
 )
-from tests.conftest import two_rooms_dict
 
 
 def test_round_trip_through_file(tmp_path, two_rooms: House) -> None:
@@ -66,9 +66,7 @@ def test_floors_cover_each_room_exactly(two_rooms: House) -> None:
     assert sum(f.box.size[0] * f.box.size[2] for f in floors) == pytest.approx(8 * 6 + 4 * 6)
 
 
-@given(
-    st.floats(2, 10), st.floats(2, 10), st.floats(0.2, 0.8), st.floats(0.2, 0.8)
-)
+@given(st.floats(2, 10), st.floats(2, 10), st.floats(0.2, 0.8), st.floats(0.2, 0.8))
 def test_rectangles_of_an_l_shape_partition_it(w: float, h: float, fx: float, fz: float) -> None:
     cut_x, cut_z = w * fx, h * fz
     poly = Polygon([(0, 0), (w, 0), (w, cut_z), (cut_x, cut_z), (cut_x, h), (0, h)])
@@ -93,5 +91,5 @@ def test_malformed_files_give_one_line_errors(tmp_path) -> None:
 
     bad = two_rooms_dict()
     bad["doors"] = [{"center": [4.0, 3.0]}]  # in the middle of a room
-    with pytest.raises(ConfigError, match="doors.0"):
+    with pytest.raises(ConfigError, match=r"doors\.0"):
         house_from_dict(bad, "h.yaml")

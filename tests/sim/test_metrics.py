@@ -67,9 +67,7 @@ def test_stop_far_away_fails_and_moving_away_gives_zero_soft_spl() -> None:
 
 
 @given(
-    st.lists(
-        st.tuples(st.floats(-10, 10), st.floats(-10, 10)), min_size=2, max_size=30
-    ),
+    st.lists(st.tuples(st.floats(-10, 10), st.floats(-10, 10)), min_size=2, max_size=30),
     st.booleans(),
 )
 def test_measure_bounds(points: list[tuple[float, float]], stop: bool) -> None:

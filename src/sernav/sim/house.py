@@ -14,6 +14,7 @@ All coordinates are world coordinates (see :mod:`sernav.geometry`): ``x`` right,
 from __future__ import annotations
 
 import gzip
+import itertools
 import json
 import math
 from collections import defaultdict
@@ -22,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from shapely.geometry import Polygon
 from shapely.geometry import box as shapely_box
 
@@ -53,14 +55,14 @@ class Box:
     def top(self) -> float:
         return self.center[1] + self.size[1] / 2.0
 
-    def footprint(self) -> np.ndarray:
+    def footprint(self) -> NDArray[np.float64]:
         """``(4, 2)`` plan corners ``(x, z)``, counter-clockwise seen from above."""
         hx, hz = self.size[0] / 2.0, self.size[2] / 2.0
         local = np.array([[-hx, -hz], [-hx, hz], [hx, hz], [hx, -hz]], dtype=np.float64)
         c, s = math.cos(self.yaw), math.sin(self.yaw)
         # Rotation about +y by yaw acting on (x, z): x' = c x + s z, z' = -s x + c z.
         rot = np.array([[c, s], [-s, c]], dtype=np.float64)
-        return local @ rot.T + np.array([self.center[0], self.center[2]])
+        return np.asarray(local @ rot.T + np.array([self.center[0], self.center[2]]))
 
     def aabb(self) -> tuple[Vec3, Vec3]:
         """World-axis-aligned bounding box as ``(min, max)``."""
@@ -210,10 +212,10 @@ def structural_elements(house: House, first_id: int) -> list[SceneObject]:
 
 def rectangles_of(poly: Polygon) -> list[tuple[float, float, float, float]]:
     """Decompose a rectilinear polygon into ``(x0, z0, x1, z1)`` rectangles (x-slabs)."""
-    xs = sorted({round(float(x), 9) for x, _ in poly.exterior.coords})
+    xs = sorted({float(x) for x, _ in poly.exterior.coords})
     _, miny, _, maxy = poly.bounds
     rects: list[tuple[float, float, float, float]] = []
-    for xa, xb in zip(xs[:-1], xs[1:], strict=True):
+    for xa, xb in itertools.pairwise(xs):
         piece = poly.intersection(shapely_box(xa, miny - 1.0, xb, maxy + 1.0))
         geoms = getattr(piece, "geoms", [piece])
         for g in geoms:
@@ -447,11 +449,7 @@ def _door_from_dict(d: dict[str, Any], index: int, house: House, source: str) ->
     if "rooms" in d:
         a, b = (int(v) for v in d["rooms"])
     else:
-        near = [
-            r.id
-            for r in house.rooms
-            if r.shape().exterior.distance(_point(center)) < 0.05
-        ]
+        near = [r.id for r in house.rooms if r.shape().exterior.distance(_point(center)) < 0.05]
         if len(near) != 2:
             raise ConfigError(
                 f"{source}: field 'doors.{index}': cannot tell which two rooms the door joins"

@@ -56,23 +56,23 @@ class NavGrid:
         x0, z0, x1, z1 = scene.house.bounds()
         origin = (x0 - margin, z0 - margin)
         shape = (
-            int(math.ceil((x1 - x0 + 2 * margin) / resolution)),
-            int(math.ceil((z1 - z0 + 2 * margin) / resolution)),
+            math.ceil((x1 - x0 + 2 * margin) / resolution),
+            math.ceil((z1 - z0 + 2 * margin) / resolution),
         )
         spec = GridSpec(origin=origin, resolution=resolution, shape=shape)
         inside = np.zeros(shape, dtype=np.uint8)
         for room in scene.house.rooms:
-            _fill_polygon(inside, spec, np.asarray(room.polygon, dtype=np.float64))
+            fill_polygon(inside, spec, np.asarray(room.polygon, dtype=np.float64))
         walls = np.zeros(shape, dtype=np.uint8)
         blocked = np.zeros(shape, dtype=np.uint8)
         for obj in scene.objects:
             if obj.category == "wall":
                 if obj.box.bottom < agent_height:
-                    _fill_polygon(walls, spec, obj.box.footprint())
+                    fill_polygon(walls, spec, obj.box.footprint())
             elif obj.category in ("floor", "ceiling"):
                 continue
             elif blocks_agent(obj, agent_height):
-                _fill_polygon(blocked, spec, obj.box.footprint())
+                fill_polygon(blocked, spec, obj.box.footprint())
         free = (inside > 0) & (walls == 0) & (blocked == 0)
         # Distance (m) from each free cell centre to the nearest non-free cell centre; the
         # non-free cell's edge may be half a cell closer, hence the + resolution / 2.
@@ -97,7 +97,7 @@ class NavGrid:
     def segment_navigable(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
         """Whether every point of the straight plan segment ``a``-``b`` is navigable."""
         length = math.hypot(b[0] - a[0], b[1] - a[1])
-        n = max(2, int(math.ceil(length / (0.25 * self.spec.resolution))) + 1)
+        n = max(2, math.ceil(length / (0.25 * self.spec.resolution)) + 1)
         t = np.linspace(0.0, 1.0, n)
         pts = np.stack([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])], axis=1)
         cells = self.spec.to_cell(pts)
@@ -117,6 +117,12 @@ class NavGrid:
         sizes = np.bincount(labels.ravel())
         sizes[0] = 0
         return np.asarray(labels == int(np.argmax(sizes)))
+
+    def polygon_mask(self, polygon_xz: NDArray[np.floating]) -> BoolGrid:
+        """Cells whose centres lie inside a plan polygon ``(N, 2)`` (a room, a footprint)."""
+        out = np.zeros(self.spec.shape, dtype=np.uint8)
+        fill_polygon(out, self.spec, np.asarray(polygon_xz, dtype=np.float64))
+        return out > 0
 
     def navigable_points(self, mask: BoolGrid | None = None) -> NDArray[np.float64]:
         """Plan centres ``(N, 2)`` of navigable cells (optionally within ``mask``)."""
@@ -198,10 +204,11 @@ class GeodesicField:
                 centres = self.grid.spec.to_point(cells)
                 cand = vals + np.linalg.norm(centres - p, axis=1)
                 best = min(best, float(np.min(cand)))
-        return best
+        # A path is never shorter than the straight line (fast marching can undershoot a bit).
+        return max(best, float(euclid[k]))
 
 
-def _fill_polygon(target: NDArray[np.uint8], spec: GridSpec, poly_xz: NDArray[np.float64]) -> None:
+def fill_polygon(target: NDArray[np.uint8], spec: GridSpec, poly_xz: NDArray[np.float64]) -> None:
     """Set cells whose centres lie inside a plan polygon (cv2, 8 bits of sub-cell precision)."""
     shift = 8
     rc = (poly_xz - np.asarray(spec.origin)) / spec.resolution - 0.5

@@ -1,0 +1,218 @@
+"""Typed configuration of the procedural house generator, with documented defaults.
+
+Every number the generator uses lives here (the catalog holds the world facts: sizes, priors,
+groups). Defaults follow ProcTHOR's published procedure where it has one (clearances, wall
+padding, semantic-group probability) and HM3D/MP3D statistics for house size (see
+``docs/datasets.md``).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from pydantic import Field, model_validator
+
+from sernav.config import StrictModel
+
+Positive = Annotated[float, Field(gt=0.0)]
+NonNegative = Annotated[float, Field(ge=0.0)]
+Probability = Annotated[float, Field(ge=0.0, le=1.0)]
+
+
+def _check_range(rng: tuple[float, float], name: str) -> None:
+    if rng[0] > rng[1]:
+        raise ValueError(f"{name} must be [low, high] with low <= high, got {list(rng)}")
+
+
+class OptionalRoom(StrictModel):
+    """An optional room type of the program: draw weight and how many at most (in total)."""
+
+    weight: Positive
+    max_count: Annotated[int, Field(ge=1)]
+
+
+class ProgramConfig(StrictModel):
+    """The room program: which rooms a house has.
+
+    The required rooms are always present; the remaining slots (room count minus required)
+    are drawn from ``optional_rooms`` by weight without exceeding ``max_count`` (totals,
+    counting required rooms): 1-4 bedrooms, 1-3 bathrooms, and at most one of the others.
+    """
+
+    required_rooms: tuple[str, ...] = ("living_room", "kitchen", "bedroom", "bathroom")
+    optional_rooms: dict[str, OptionalRoom] = Field(
+        default_factory=lambda: {
+            "bedroom": OptionalRoom(weight=3.0, max_count=4),
+            "bathroom": OptionalRoom(weight=2.0, max_count=3),
+            "hallway": OptionalRoom(weight=2.0, max_count=1),
+            "dining_room": OptionalRoom(weight=1.5, max_count=1),
+            "office": OptionalRoom(weight=1.2, max_count=1),
+            "laundry_room": OptionalRoom(weight=0.8, max_count=1),
+            "gym": OptionalRoom(weight=0.3, max_count=1),
+        }
+    )
+    #: Floor area per room used to relate the room count to the house area (m^2).
+    area_per_room_m2: tuple[Positive, Positive] = (11.0, 22.0)
+
+    @model_validator(mode="after")
+    def _check(self) -> ProgramConfig:
+        _check_range(self.area_per_room_m2, "area_per_room_m2")
+        if not self.required_rooms:
+            raise ValueError("required_rooms must list at least one room type")
+        return self
+
+
+class FloorplanConfig(StrictModel):
+    """Outline and room growth on a square grid (ProcTHOR / Lopes et al. constrained growth)."""
+
+    #: Nominal grid cell (m); the final cell is rescaled so the outline has the drawn area.
+    grid_cell_m: tuple[Positive, Positive] = (0.95, 1.2)
+    #: Aspect ratio (long / short) of the outline's bounding grid.
+    outline_aspect: tuple[Positive, Positive] = (1.0, 1.6)
+    #: Number of rectangular corner cuts of the outline (cut corners, L/T/U shapes).
+    corner_cuts: tuple[Annotated[int, Field(ge=0)], Annotated[int, Field(ge=0)]] = (0, 3)
+    #: Largest cut as a fraction of each outline side.
+    corner_cut_fraction: Annotated[float, Field(gt=0.0, lt=0.5)] = 0.4
+    #: Growth layouts tried per outline; the best by area fit, shape and door rules is kept.
+    attempts: Annotated[int, Field(ge=1)] = 16
+    #: Outlines tried before giving up.
+    outline_attempts: Annotated[int, Field(ge=1)] = 8
+    #: Longest ratio of a room's bounding box sides during rectangular growth.
+    max_room_aspect: Annotated[float, Field(ge=1.0)] = 2.2
+    #: Widest a hallway may grow (m); hallways grow long, not wide.
+    hallway_max_width_m: Positive = 1.8
+    #: Score weights: relative area error, extra polygon corners, one-cell-thin cells,
+    #: total door-rule cost of the spanning tree.
+    area_weight: NonNegative = 4.0
+    corner_weight: NonNegative = 0.08
+    thin_weight: NonNegative = 0.5
+    door_cost_weight: NonNegative = 0.15
+
+    @model_validator(mode="after")
+    def _check(self) -> FloorplanConfig:
+        _check_range(self.grid_cell_m, "grid_cell_m")
+        _check_range(self.outline_aspect, "outline_aspect")
+        if self.corner_cuts[0] > self.corner_cuts[1]:
+            raise ValueError(f"corner_cuts must be [low, high], got {list(self.corner_cuts)}")
+        return self
+
+
+class DoorConfig(StrictModel):
+    """Doors: a minimum spanning tree of the room adjacency graph plus extra loops."""
+
+    #: Door opening width (m), habitable-room doors of 0.9-1.0 m.
+    width_m: tuple[Positive, Positive] = (0.9, 1.0)
+    height_m: Positive = 2.05
+    #: Distance from a door's jamb to the end of its shared wall (m).
+    corner_margin_m: NonNegative = 0.15
+    #: Probability of an extra door between two public / circulation rooms (makes loops).
+    extra_door_prob: Probability = 0.35
+    #: Extra doors only where the connection cost is at most this.
+    extra_door_max_cost: NonNegative = 1.5
+    #: Random cost jitter (uniform [0, x]) so equal-cost trees vary between houses.
+    cost_jitter: NonNegative = 0.5
+    #: Connection cost per zone pair ("a+b" in sorted order); missing pairs cost 5.
+    zone_costs: dict[str, NonNegative] = Field(
+        default_factory=lambda: {
+            "circulation+circulation": 1.0,
+            "circulation+public": 1.0,
+            "circulation+private": 1.0,
+            "circulation+service": 1.0,
+            "public+public": 1.0,
+            "public+service": 1.5,
+            "private+public": 2.5,
+            "private+private": 5.0,
+            "private+service": 6.0,
+            "service+service": 3.0,
+        }
+    )
+    #: Probability that an (open) door leaf is placed flat against the wall beside a door.
+    leaf_prob: Probability = 0.6
+
+    @model_validator(mode="after")
+    def _check(self) -> DoorConfig:
+        _check_range(self.width_m, "width_m")
+        return self
+
+
+class FurnitureConfig(StrictModel):
+    """Furniture placement: densities, clearances and the reachability rules."""
+
+    #: Weights of room priors 1 (rare) and 2 (common) when drawing objects for a room.
+    rare_weight: NonNegative = 1.0
+    common_weight: NonNegative = 4.0
+    #: Floor objects placed on their own (beyond groups) per m^2 of room floor.
+    free_objects_per_m2: NonNegative = 0.12
+    #: Wall-mounted objects (not windows) per metre of wall.
+    wall_objects_per_m: NonNegative = 0.12
+    #: Windows per metre of wall to the outside (rooms whose prior allows windows).
+    windows_per_exterior_m: NonNegative = 0.2
+    #: Objects stacked on their own per supporting object in the room.
+    stacked_per_support: NonNegative = 0.6
+    #: At most this many instances of one category placed on its own per room.
+    max_per_category: Annotated[int, Field(ge=1)] = 2
+    #: Gap between a wall face and the back of furniture against it (m).
+    wall_padding_m: NonNegative = 0.03
+    #: Free space in front of objects standing at walls / corners (ProcTHOR 0.5 m).
+    clearance_front_m: NonNegative = 0.5
+    #: Free space around objects standing in the middle of a room (ProcTHOR 0.35 m).
+    clearance_middle_m: NonNegative = 0.35
+    #: Free space kept in front of every door, depth into the room and extra width each side.
+    door_clearance_depth_m: Positive = 0.9
+    door_clearance_side_m: NonNegative = 0.15
+    #: Candidate positions tried per object and anchor placements tried per group.
+    placement_candidates: Annotated[int, Field(ge=1)] = 48
+    group_attempts: Annotated[int, Field(ge=1)] = 6
+    #: Uniform per-channel colour variation of instances around the catalog colour.
+    color_jitter: Annotated[float, Field(ge=0.0, le=0.2)] = 0.03
+    #: The agent the house must admit (Habitat: radius 0.18 m, height 0.88 m).
+    agent_radius_m: Positive = 0.18
+    agent_height_m: Positive = 0.88
+    #: Extra margin on the agent radius in the room reachability raster (m).
+    reach_margin_m: NonNegative = 0.04
+    #: Cell size of the reachability raster (m).
+    raster_resolution_m: Positive = 0.05
+    #: Largest navigable pocket cut off from a room's doors by furniture (m^2).
+    max_pocket_m2: NonNegative = 0.3
+    #: Objects farther than this from the room's navigable space are removed (m); goal view
+    #: points lie within 1.0 m of an object.
+    reach_distance_m: Positive = 0.9
+    #: Final check on the whole house's navmesh: a navigable region larger than this (m^2)
+    #: that the agent cannot reach from the rest of the house, or a room it cannot enter at
+    #: all, is opened up by removing the furniture that closes it off (latest placed first).
+    max_stranded_m2: NonNegative = 1.0
+    #: Objects removed at most by that repair before the house is rejected.
+    max_repair_removals: Annotated[int, Field(ge=0)] = 40
+
+
+class HouseGenConfig(StrictModel):
+    """Procedural house generation. ``generate_house(config, seed, ...)`` is a pure function
+    of this config and the seed."""
+
+    #: Floor area of the whole house (m^2); HM3D averages about 112 m^2 navigable.
+    area_range_m2: tuple[Positive, Positive] = (60.0, 250.0)
+    #: Number of rooms (HM3DSem about 14 rooms per space including closets).
+    room_count_range: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]] = (4, 12)
+    wall_height_range: tuple[Positive, Positive] = (2.5, 2.8)
+    wall_thickness: Annotated[float, Field(gt=0.0, le=0.3)] = 0.1
+    program: ProgramConfig = Field(default_factory=ProgramConfig)
+    floorplan: FloorplanConfig = Field(default_factory=FloorplanConfig)
+    doors: DoorConfig = Field(default_factory=DoorConfig)
+    furniture: FurnitureConfig = Field(default_factory=FurnitureConfig)
+
+    @model_validator(mode="after")
+    def _check(self) -> HouseGenConfig:
+        _check_range(self.area_range_m2, "area_range_m2")
+        _check_range(self.wall_height_range, "wall_height_range")
+        if self.room_count_range[0] > self.room_count_range[1]:
+            raise ValueError(
+                f"room_count_range must be [low, high], got {list(self.room_count_range)}"
+            )
+        if self.room_count_range[0] < len(self.program.required_rooms):
+            raise ValueError(
+                f"room_count_range starts below the {len(self.program.required_rooms)} "
+                "required rooms"
+            )
+        if self.doors.height_m >= self.wall_height_range[0]:
+            raise ValueError("doors.height_m must be below the lowest wall height")
+        return self

@@ -1,0 +1,105 @@
+"""``generate_house``: program -> floorplan -> doors -> furniture -> :class:`House`."""
+
+from __future__ import annotations
+
+from functools import partial
+
+import numpy as np
+
+from sernav.sim.catalog import Catalog, load_catalog
+from sernav.sim.generator.assemble import to_scene_objects
+from sernav.sim.generator.config import HouseGenConfig
+from sernav.sim.generator.doors import plan_doors, tree_cost
+from sernav.sim.generator.floorplan import FloorPlan, generate_floorplan
+from sernav.sim.generator.furnish import LeafRequest, Placed, RoomFurnisher, furnish_room
+from sernav.sim.generator.program import make_program
+from sernav.sim.generator.reach import ensure_reachable
+from sernav.sim.generator.roomgeom import RoomGeometry
+from sernav.sim.house import Door, House, Room
+
+GENERATOR_NAME = "sernav-procedural-v1"
+
+
+def generate_house(
+    config: HouseGenConfig, seed: int, house_id: str, catalog: Catalog | None = None
+) -> House:
+    """A furnished one-floor house, a pure function of ``(config, seed)`` (and the catalog).
+
+    Every room is reachable for the configured agent (see :func:`ensure_reachable`).
+
+    Each stage draws from its own child of ``numpy.random.SeedSequence(seed)``, so changing
+    furniture settings leaves floorplans and doors unchanged.
+    """
+    catalog = catalog if catalog is not None else load_catalog()
+    rng_program, rng_plan, rng_doors, rng_furniture, rng_color = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(5)
+    )
+    program = make_program(config, catalog, rng_program)
+    plan = generate_floorplan(
+        program, config.floorplan, rng_plan, partial(tree_cost, config=config.doors)
+    )
+    doors = plan_doors(plan, config.doors, rng_doors)
+    wall_height = round(float(rng_plan.uniform(*config.wall_height_range)), 2)
+    rooms = tuple(
+        Room(id=r, room_type=plan.room_types[r], polygon=plan.polygon(r))
+        for r in range(plan.n_rooms)
+    )
+    furnished = furnish_house(plan, rooms, doors, catalog, config, wall_height, rng_furniture)
+    objects = to_scene_objects(furnished, catalog, config.furniture.color_jitter, rng_color)
+    house = House(
+        id=house_id,
+        rooms=rooms,
+        doors=doors,
+        objects=objects,
+        wall_height=wall_height,
+        wall_thickness=config.wall_thickness,
+        metadata={
+            "generator": GENERATOR_NAME,
+            "seed": int(seed),
+            "config_hash": config.config_hash(),
+            "area_m2": round(sum(plan.area(r) for r in range(plan.n_rooms)), 3),
+            "grid_cell_m": plan.cell,
+        },
+    )
+    return ensure_reachable(house, catalog, config.furniture)
+
+
+def furnish_house(
+    plan: FloorPlan,
+    rooms: tuple[Room, ...],
+    doors: tuple[Door, ...],
+    catalog: Catalog,
+    config: HouseGenConfig,
+    wall_height: float,
+    rng: np.random.Generator,
+) -> list[tuple[int, list[Placed]]]:
+    """Door leaves first (they belong to the structure), then each room's furniture."""
+    fc = config.furniture
+    probe_lo = fc.agent_radius_m + fc.reach_margin_m + fc.raster_resolution_m
+    furnishers = []
+    for room in rooms:
+        geom = RoomGeometry(
+            room.id,
+            room.room_type,
+            room.polygon,
+            doors,
+            config.wall_thickness,
+            plan.is_outside,
+            fc.door_clearance_depth_m,
+            fc.door_clearance_side_m,
+            (probe_lo, max(probe_lo + 0.1, fc.door_clearance_depth_m - 0.1)),
+        )
+        furnishers.append(
+            RoomFurnisher(geom, catalog.room_type(room.room_type), catalog, fc, wall_height, rng)
+        )
+    for door in doors:
+        if rng.random() >= config.doors.leaf_prob:
+            continue
+        options = [(r, s) for r in door.rooms for s in (1, -1)]
+        for k in rng.permutation(len(options)):
+            room_id, side = options[int(k)]
+            f = furnishers[room_id]
+            door_side = next(ds for ds in f.geom.doors if ds.door.id == door.id)
+            if f.place_leaf(LeafRequest(door_side, side)) is not None:
+                break
+    return [(f.geom.room_id, furnish_room(f)) for f in furnishers]
