@@ -1,0 +1,490 @@
+"""The simulated open-vocabulary detector: ground truth seen through a noise profile.
+
+For each instance visible in the id image with at least ``visibility.min_pixels`` pixels:
+
+1. **Label.** Its look-alike row of the confusion table is scaled by distance (``close_factor``
+   at ``near_m``, 1 at ``far_m``) and by ``noise_scale``; one uniform number drawn per
+   *(seed, episode, instance)* picks the look-alike (or none), so a confused instance keeps its
+   wrong label in every view at that range and is resolved only by coming closer. The output
+   label is the look-alike if it was queried, else the true category if it was queried, else
+   the instance is not reported.
+2. **Miss.** Detected with ``p = (1 - miss(d)) * (1 - miss_small * smallness(area))`` (the
+   parameters of the output label's detector), one draw per *(seed, episode, step, instance)*.
+3. **Confidence** from the ``correct`` or ``confused`` distribution of the output label.
+4. **Box and mask** from the instance's pixels, box edges jittered, mask eroded and shifted;
+   the mask is built only if someone reads it.
+
+Then, per queried label, a Poisson number of **hallucinated** boxes centred on background
+pixels (walls, floor, ceiling, nothing) with the ``hallucinated`` confidence distribution.
+
+``d`` is the median metric depth over the instance's pixels. Everything random is a pure
+function of ``(seed, episode_key, step)`` (see :mod:`sernav.perception.simulated.keys`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sernav.errors import EpisodeError
+from sernav.perception.base import (
+    BoolMask,
+    Detection,
+    check_depth_metres,
+    check_rgb,
+    unique_labels,
+)
+from sernav.perception.profiles import (
+    ConfidenceDistribution,
+    DetectionConfig,
+    NoiseProfile,
+)
+from sernav.perception.simulated.feed import GroundTruthFeed
+from sernav.perception.simulated.frame import FrameAnalysis, FrameAnalyzer, InstanceLookup
+from sernav.perception.simulated.keys import (
+    FRAME_TAG,
+    INSTANCE_TAG,
+    U64,
+    derive_key,
+    label_id,
+    normal_block,
+    normals,
+    uniform_block,
+    uniforms,
+)
+
+DetectionKind = Literal["correct", "confused", "hallucinated"]
+
+#: Random positions tried per hallucinated box to find a background pixel for its centre.
+HALLUCINATION_PROBES = 16
+_MASK64 = (1 << 64) - 1
+
+
+class _Stream(IntEnum):
+    """Stream numbers of the counter-based random draws (one per kind of decision)."""
+
+    CONFUSION = 1
+    DETECT = 2
+    CONFIDENCE = 3
+    BOX_X0 = 4
+    BOX_Y0 = 5
+    BOX_X1 = 6
+    BOX_Y1 = 7
+    MASK_DX = 8
+    MASK_DY = 9
+    HALLUCINATION_COUNT = 10
+    HALLUCINATION_PROBE_U = 11
+    HALLUCINATION_PROBE_V = 12
+    HALLUCINATION_SIDE_W = 13
+    HALLUCINATION_SIDE_H = 14
+    HALLUCINATION_CONFIDENCE = 15
+
+
+@dataclass(frozen=True)
+class DetectionTruth:
+    """What a detection really was (for calibration and tests; agents never see it)."""
+
+    kind: DetectionKind
+    instance_id: int | None
+    true_category: str | None
+    distance_m: float | None
+    visible_pixels: int
+
+
+@dataclass(frozen=True)
+class TracedDetection:
+    detection: Detection
+    truth: DetectionTruth
+
+
+@dataclass(frozen=True)
+class _ConfusionRow:
+    look_alikes: tuple[str, ...]
+    cumulative: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class _LabelParams:
+    detection: DetectionConfig
+    correct: ConfidenceDistribution
+    confused: ConfidenceDistribution
+    hallucinated: ConfidenceDistribution
+    floor: float
+    hallucination_rate: float
+
+
+def ramp(value: float, lo: float, hi: float) -> float:
+    """0 at or below ``lo``, 1 at or above ``hi``, linear between."""
+    return min(1.0, max(0.0, (value - lo) / (hi - lo)))
+
+
+def detection_probability(
+    cfg: DetectionConfig, distance_m: float, pixels: int, min_pixels: int, noise_scale: float
+) -> float:
+    """Probability that a visible instance is reported (see the module docstring)."""
+    miss = cfg.miss_near + (cfg.miss_far - cfg.miss_near) * ramp(distance_m, cfg.near_m, cfg.far_m)
+    if cfg.full_area_px > min_pixels:
+        smallness = math.log(cfg.full_area_px / pixels) / math.log(cfg.full_area_px / min_pixels)
+        smallness = min(1.0, max(0.0, smallness))
+    else:
+        smallness = 0.0
+    p_seen = 1.0 - min(1.0, noise_scale * miss)
+    p_big_enough = 1.0 - min(1.0, noise_scale * cfg.miss_small * smallness)
+    return p_seen * p_big_enough
+
+
+def scaled_confidence(
+    dist: ConfidenceDistribution, z: float, floor: float, noise_scale: float
+) -> float:
+    """A confidence whose gap below 1 and spread both grow with ``noise_scale``."""
+    mean = 1.0 - noise_scale * (1.0 - dist.mean)
+    value = mean + noise_scale * dist.std * z
+    return min(1.0, max(floor, value))
+
+
+def poisson_quantile(rate: float, u: float) -> int:
+    """The Poisson(``rate``) count whose CDF first exceeds ``u`` (inverse-CDF sampling)."""
+    k, term = 0, math.exp(-rate)
+    cdf = term
+    while u >= cdf and term > 0.0:
+        k += 1
+        term *= rate / k
+        cdf += term
+    return k
+
+
+class SimulatedDetector:
+    """:class:`~sernav.perception.base.Detector` over the ground truth of a feed."""
+
+    def __init__(
+        self,
+        profile: NoiseProfile,
+        feed: GroundTruthFeed,
+        seed: int,
+        analyzer: FrameAnalyzer | None = None,
+    ) -> None:
+        if seed < 0:
+            raise ValueError(f"seed must be >= 0, got {seed}")
+        self.profile = profile
+        self.feed = feed
+        self.seed = seed
+        self.analyzer = analyzer if analyzer is not None else FrameAnalyzer()
+        self._noise = profile.noise_scale
+        self._rows = {
+            true: _ConfusionRow(tuple(row), np.cumsum(np.fromiter(row.values(), dtype=float)))
+            for true, row in profile.confusion.table.items()
+            if row
+        }
+        self._params: dict[str, _LabelParams] = {}
+        self._instance_keys: dict[str, U64] = {}
+
+    # ------------------------------------------------------------------ public API
+
+    def detect(
+        self,
+        rgb: NDArray[np.uint8],
+        depth: NDArray[np.floating],
+        labels: Sequence[str],
+    ) -> list[Detection]:
+        """Detections of ``labels`` in the current view; ``depth`` in metres."""
+        return [t.detection for t in self.detect_with_truth(rgb, depth, labels)]
+
+    def detect_with_truth(
+        self,
+        rgb: NDArray[np.uint8],
+        depth: NDArray[np.floating],
+        labels: Sequence[str],
+    ) -> list[TracedDetection]:
+        """Like :meth:`detect`, each detection paired with what it really was."""
+        frame = self.feed.current()
+        shape = check_rgb(rgb)
+        if frame.shape != shape:
+            raise EpisodeError(
+                f"simulator frame {frame.shape} does not match the image {shape}: "
+                "was the frame of this step published?"
+            )
+        depth_m = check_depth_metres(depth, shape)
+        queried = unique_labels(labels)
+        if not queried:
+            return []
+        label_set = frozenset(queried)
+        frame_key = derive_key(self.seed, frame.episode_key, FRAME_TAG, frame.step)
+        analysis = self.analyzer.analyse(frame)
+        out = self._instances(
+            analysis, depth_m, label_set, frame_key, self._instance_key(frame.episode_key)
+        )
+        out.extend(self._hallucinations(frame.semantic, analysis.lookup, queried, frame_key))
+        out.sort(key=lambda t: -t.detection.confidence)
+        return out
+
+    # ------------------------------------------------------------------ instances
+
+    def _instances(
+        self,
+        analysis: FrameAnalysis,
+        depth_m: NDArray[np.float32],
+        label_set: frozenset[str],
+        frame_key: U64,
+        instance_key: U64,
+    ) -> list[TracedDetection]:
+        lookup, counts = analysis.lookup, analysis.counts
+        min_pixels = self.profile.visibility.min_pixels
+        ids = self._reportable(lookup, counts, min_pixels, label_set)
+        if ids.size == 0:
+            return []
+        s = self._noise
+        u_confusion = uniforms(instance_key, ids, _Stream.CONFUSION)
+        u_detect = uniforms(frame_key, ids, _Stream.DETECT)
+        z = normal_block(frame_key, ids, _NORMAL_STREAMS)  # rows: confidence, box x4, shift x2
+        mask_cfg = self.profile.mask
+        box_jitter = s * mask_cfg.box_jitter
+        shift_std = s * mask_cfg.jitter_px
+        erode = round(s * mask_cfg.erode_px)
+        H, W = analysis.frame.shape
+        out: list[TracedDetection] = []
+        for i, iid in enumerate(ids.tolist()):
+            category = lookup.categories[lookup.category_of[iid]]
+            pixels = int(counts[iid])
+            geom = analysis.geometry(iid, depth_m)
+            label, kind = self._label(category, float(u_confusion[i]), geom.distance_m, label_set)
+            if label is None:
+                continue
+            params = self._label_params(label)
+            p = detection_probability(params.detection, geom.distance_m, pixels, min_pixels, s)
+            if u_detect[i] >= p:
+                continue
+            dist = params.correct if kind == "correct" else params.confused
+            confidence = scaled_confidence(dist, float(z[0, i]), params.floor, s)
+            box = _jitter_box(geom.box, z[1:5, i] * box_jitter, W, H)
+            shift = (round(float(z[5, i]) * shift_std), round(float(z[6, i]) * shift_std))
+            mask = _InstanceMask((H, W), geom.box, geom.crop, erode, shift)
+            out.append(
+                TracedDetection(
+                    Detection(label, confidence, box, mask),
+                    DetectionTruth(kind, iid, category, geom.distance_m, pixels),
+                )
+            )
+        return out
+
+    def _reportable(
+        self,
+        lookup: InstanceLookup,
+        counts: NDArray[np.int64],
+        min_pixels: int,
+        label_set: frozenset[str],
+    ) -> NDArray[np.int64]:
+        """Visible instances whose category could produce one of the queried labels."""
+        possible = np.zeros(len(lookup.categories) + 1, dtype=np.bool_)  # last: unknown id
+        for code, category in enumerate(lookup.categories):
+            row = self._rows.get(category)
+            possible[code] = category in label_set or (
+                row is not None and not label_set.isdisjoint(row.look_alikes)
+            )
+        keep = (counts >= min_pixels) & ~lookup.background & possible[lookup.category_of]
+        return np.flatnonzero(keep).astype(np.int64)
+
+    def _label(
+        self, category: str, u: float, distance_m: float, label_set: frozenset[str]
+    ) -> tuple[str | None, DetectionKind]:
+        row = self._rows.get(category)
+        if row is not None and self._noise > 0.0:
+            cfg = self.profile.confusion
+            g = cfg.close_factor + (1.0 - cfg.close_factor) * ramp(
+                distance_m, cfg.near_m, cfg.far_m
+            )
+            cumulative = row.cumulative * (self._noise * g)
+            if cumulative[-1] > 1.0:  # a large noise scale saturates: always confused
+                cumulative = cumulative / cumulative[-1]
+            k = int(np.searchsorted(cumulative, u, side="right"))
+            if k < len(row.look_alikes) and row.look_alikes[k] in label_set:
+                return row.look_alikes[k], "confused"
+        if category in label_set:
+            return category, "correct"
+        return None, "correct"
+
+    # ------------------------------------------------------------------ hallucinations
+
+    def _hallucinations(
+        self,
+        semantic: NDArray[np.int32],
+        lookup: InstanceLookup,
+        labels: tuple[str, ...],
+        frame_key: U64,
+    ) -> list[TracedDetection]:
+        H, W = semantic.shape
+        s = self._noise
+        cfg = self.profile.hallucination
+        out: list[TracedDetection] = []
+        rates = np.array([s * self._label_params(label).hallucination_rate for label in labels])
+        if not (rates > 0.0).any():
+            return out
+        label_ids = [label_id(label) for label in labels]
+        u_count = uniforms(frame_key, label_ids, _Stream.HALLUCINATION_COUNT)
+        for label, lid, rate, u in zip(labels, label_ids, rates, u_count, strict=True):
+            params = self._label_params(label)
+            for k in range(poisson_quantile(float(rate), float(u))):
+                item = ((lid << 8) + k) & _MASK64
+                probes = [((item << 5) + j) & _MASK64 for j in range(HALLUCINATION_PROBES)]
+                u_probe = uniform_block(frame_key, probes, _PROBE_STREAMS)
+                us = (u_probe[0] * W).astype(np.intp)
+                vs = (u_probe[1] * H).astype(np.intp)
+                ids = np.minimum(semantic[vs, us], lookup.size)
+                on_background = np.flatnonzero(lookup.background[ids])
+                if on_background.size == 0:
+                    continue  # no background found: the view is filled by objects
+                cu, cv = int(us[on_background[0]]), int(vs[on_background[0]])
+                u_side = uniform_block(frame_key, [item], _SIDE_STREAMS)[:, 0]
+                side_w, side_h = cfg.min_side_px * (cfg.max_side_px / cfg.min_side_px) ** u_side
+                x0 = max(0, round(cu + 0.5 - side_w / 2))
+                x1 = min(W, max(x0 + 1, round(cu + 0.5 + side_w / 2)))
+                y0 = max(0, round(cv + 0.5 - side_h / 2))
+                y1 = min(H, max(y0 + 1, round(cv + 0.5 + side_h / 2)))
+                z = float(normals(frame_key, [item], _Stream.HALLUCINATION_CONFIDENCE)[0])
+                confidence = scaled_confidence(params.hallucinated, z, params.floor, s)
+                crop = lookup.background[np.minimum(semantic[y0:y1, x0:x1], lookup.size)]
+                mask = _EllipseMask((H, W), (x0, y0, x1, y1), crop, (cu, cv))
+                out.append(
+                    TracedDetection(
+                        Detection(label, confidence, (x0, y0, x1, y1), mask),
+                        DetectionTruth("hallucinated", None, None, None, 0),
+                    )
+                )
+        return out
+
+    # ------------------------------------------------------------------ caches
+
+    def _label_params(self, label: str) -> _LabelParams:
+        params = self._params.get(label)
+        if params is None:
+            p = self.profile
+            conf = p.confidence_for(label)
+            params = _LabelParams(
+                detection=p.detection_for(label),
+                correct=conf.correct,
+                confused=conf.confused,
+                hallucinated=conf.hallucinated,
+                floor=conf.floor,
+                hallucination_rate=p.hallucination_rate_for(label),
+            )
+            self._params[label] = params
+        return params
+
+    def _instance_key(self, episode_key: str) -> U64:
+        key = self._instance_keys.get(episode_key)
+        if key is None:
+            if len(self._instance_keys) > 64:  # one agent sees one episode at a time
+                self._instance_keys.clear()
+            key = derive_key(self.seed, episode_key, INSTANCE_TAG)
+            self._instance_keys[episode_key] = key
+        return key
+
+
+_PROBE_STREAMS = (_Stream.HALLUCINATION_PROBE_U, _Stream.HALLUCINATION_PROBE_V)
+_SIDE_STREAMS = (_Stream.HALLUCINATION_SIDE_W, _Stream.HALLUCINATION_SIDE_H)
+_NORMAL_STREAMS = (
+    _Stream.CONFIDENCE,
+    _Stream.BOX_X0,
+    _Stream.BOX_Y0,
+    _Stream.BOX_X1,
+    _Stream.BOX_Y1,
+    _Stream.MASK_DX,
+    _Stream.MASK_DY,
+)
+
+
+def _jitter_box(
+    box: tuple[int, int, int, int], offsets: NDArray[np.float64], W: int, H: int
+) -> tuple[float, float, float, float]:
+    """Box edges moved by ``offsets`` times the box sides, kept inside the image and non-empty."""
+    x0, y0, x1, y1 = box
+    w, h = x1 - x0, y1 - y0
+    nx0 = min(max(0.0, x0 + offsets[0] * w), W - 1.0)
+    ny0 = min(max(0.0, y0 + offsets[1] * h), H - 1.0)
+    nx1 = max(min(float(W), x1 + offsets[2] * w), nx0 + 1.0)
+    ny1 = max(min(float(H), y1 + offsets[3] * h), ny0 + 1.0)
+    return (nx0, ny0, nx1, ny1)
+
+
+class _InstanceMask:
+    """Builds an instance's full-image mask on demand: its pixels, eroded, shifted."""
+
+    __slots__ = ("_box", "_crop", "_erode", "_shape", "_shift")
+
+    def __init__(
+        self,
+        shape: tuple[int, int],
+        box: tuple[int, int, int, int],
+        crop: BoolMask,
+        erode: int,
+        shift: tuple[int, int],
+    ) -> None:
+        self._shape = shape
+        self._box = box
+        self._crop = crop
+        self._erode = erode
+        self._shift = shift
+
+    def __call__(self) -> BoolMask:
+        crop = self._crop
+        if self._erode > 0:
+            import cv2
+
+            size = 2 * self._erode + 1
+            kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+            eroded = cv2.erode(
+                crop.view(np.uint8), kernel, borderType=cv2.BORDER_CONSTANT, borderValue=0
+            ).astype(np.bool_)
+            if eroded.any():  # a mask never erodes away: small instances keep their pixels
+                crop = eroded
+        x0, y0, _, _ = self._box
+        dx, dy = self._shift
+        mask = _paste(self._shape, crop, x0 + dx, y0 + dy)
+        if (dx or dy) and not mask.any():  # shifted off the image: keep it in place
+            mask = _paste(self._shape, crop, x0, y0)
+        return mask
+
+
+class _EllipseMask:
+    """Mask of a hallucinated box: the background pixels inside its inscribed ellipse."""
+
+    __slots__ = ("_background", "_box", "_centre", "_shape")
+
+    def __init__(
+        self,
+        shape: tuple[int, int],
+        box: tuple[int, int, int, int],
+        background: BoolMask,
+        centre: tuple[int, int],
+    ) -> None:
+        self._shape = shape
+        self._box = box
+        self._background = background
+        self._centre = centre
+
+    def __call__(self) -> BoolMask:
+        x0, y0, x1, y1 = self._box
+        h, w = y1 - y0, x1 - x0
+        yy = (np.arange(h) + 0.5 - h / 2.0)[:, None] / (h / 2.0)
+        xx = (np.arange(w) + 0.5 - w / 2.0)[None, :] / (w / 2.0)
+        crop = (xx * xx + yy * yy <= 1.0) & self._background
+        cu, cv = self._centre
+        crop[cv - y0, cu - x0] = True  # the centre is background by construction
+        return _paste(self._shape, crop, x0, y0)
+
+
+def _paste(shape: tuple[int, int], crop: BoolMask, x0: int, y0: int) -> BoolMask:
+    """A full-image mask with ``crop`` placed at ``(x0, y0)``, clipped to the image."""
+    H, W = shape
+    out = np.zeros(shape, dtype=np.bool_)
+    h, w = crop.shape
+    ya, yb = max(0, y0), min(H, y0 + h)
+    xa, xb = max(0, x0), min(W, x0 + w)
+    if ya < yb and xa < xb:
+        out[ya:yb, xa:xb] = crop[ya - y0 : yb - y0, xa - x0 : xb - x0]
+    return out
