@@ -1,0 +1,128 @@
+"""Noise profiles: packaged YAMLs, user YAMLs, one-line errors naming the field."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from sernav.config import package_data_path
+from sernav.errors import ConfigError
+from sernav.perception import load_noise_profile, packaged_noise_profiles
+from sernav.perception.profiles import catalog_categories
+
+
+def test_the_three_profiles_ship():
+    assert set(packaged_noise_profiles()) == {"oracle", "gdino", "yolo+gdino"}
+
+
+@pytest.mark.parametrize("name", ["oracle", "gdino", "yolo+gdino"])
+def test_packaged_profiles_load_and_take_the_noise_scale(name):
+    profile = load_noise_profile(name, 0.5)
+    assert profile.name == name
+    assert profile.noise_scale == 0.5
+
+
+def test_profiles_name_only_catalog_categories():
+    known = catalog_categories()
+    for name in packaged_noise_profiles():
+        for category in load_noise_profile(name, 1.0).categories_named().values():
+            assert category in known
+
+
+def test_gdino_covers_the_known_confusions_of_the_design():
+    table = load_noise_profile("gdino", 1.0).confusion.table
+    # instance of <row> labelled as <col>: look-alikes of the goals from DESIGN section 5
+    for true, label in [
+        ("armchair", "sofa"),
+        ("bench", "sofa"),
+        ("monitor", "tv_monitor"),
+        ("laptop", "tv_monitor"),
+        ("picture", "tv_monitor"),
+        ("window", "tv_monitor"),
+        ("stool", "chair"),
+        ("lamp", "plant"),
+        ("teddy_bear", "plant"),
+        ("sink", "toilet"),
+        ("bed", "sofa"),
+        ("refrigerator", "cabinet"),
+        ("door", "cabinet"),
+    ]:
+        assert table[true][label] > 0, (true, label)
+
+
+def test_yolo_gdino_is_cleaner_for_coco_labels():
+    gdino = load_noise_profile("gdino", 1.0)
+    yolo = load_noise_profile("yolo+gdino", 1.0)
+    assert yolo.hallucination_rate_for("sofa") < gdino.hallucination_rate_for("sofa")
+    assert yolo.detection_for("chair").miss_far < gdino.detection_for("chair").miss_far
+    assert yolo.detection_for("armchair") == gdino.detection_for("armchair")  # GDINO's label
+    assert yolo.confidence_for("toilet").correct.mean > gdino.confidence_for("toilet").correct.mean
+
+
+def test_user_yaml_by_path(tmp_path: Path):
+    data = yaml.safe_load(package_data_path("noise", "gdino.yaml").read_text())
+    data["name"] = "mine"
+    data["hallucination"]["rate_per_label"] = 0.2
+    path = tmp_path / "mine.yaml"
+    path.write_text(yaml.safe_dump(data))
+    profile = load_noise_profile(str(path), 2.0)
+    assert profile.name == "mine" and profile.hallucination.rate_per_label == 0.2
+    assert profile.noise_scale == 2.0
+
+
+def test_unknown_profile_lists_the_packaged_names():
+    with pytest.raises(ConfigError) as err:
+        load_noise_profile("gdinoo", 1.0)
+    message = str(err.value)
+    assert "\n" not in message
+    assert all(name in message for name in ("oracle", "gdino", "yolo+gdino"))
+
+
+def test_negative_noise_scale_is_an_error():
+    with pytest.raises(ConfigError, match="noise scale"):
+        load_noise_profile("gdino", -0.1)
+
+
+def _broken(tmp_path: Path, edit) -> str:
+    data = yaml.safe_load(package_data_path("noise", "gdino.yaml").read_text())
+    edit(data)
+    path = tmp_path / "broken.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError) as err:
+        load_noise_profile(str(path), 1.0)
+    message = str(err.value)
+    assert "\n" not in message and str(path) in message
+    return message
+
+
+@pytest.mark.parametrize(
+    ("edit", "field"),
+    [
+        (lambda d: d["detection"].update(miss_far=1.5), "detection.miss_far"),
+        (lambda d: d["detection"].pop("near_m"), "detection.near_m"),
+        (lambda d: d["confidence"]["correct"].update(std="wide"), "confidence.correct.std"),
+        (lambda d: d["hallucination"].update(rate_per_label=-1), "hallucination.rate_per_label"),
+        (lambda d: d["mask"].update(blur=3), "mask.blur"),
+        (lambda d: d["confusion"]["table"]["sofa"].update(chair=0.99), "confusion.table.sofa"),
+        (lambda d: d["confusion"]["table"].update(sofaa={"chair": 0.1}), "confusion.table.sofaa"),
+        (lambda d: d["confusion"]["table"]["sofa"].update(chiar=0.1), "confusion.table.sofa.chiar"),
+        (
+            lambda d: d.update(
+                overrides=[{"categories": ["chair"], "detection": {"miss_near": 0}}]
+            ),
+            "overrides.0.detection.miss_far",
+        ),
+        (lambda d: d["detection"].update(far_m=0.5), "detection"),
+    ],
+)
+def test_malformed_profile_is_a_one_line_error_naming_the_field(tmp_path, edit, field):
+    assert f"field '{field}" in _broken(tmp_path, edit)
+
+
+def test_yaml_syntax_error_is_one_line(tmp_path: Path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("name: [unclosed\n")
+    with pytest.raises(ConfigError, match="invalid YAML"):
+        load_noise_profile(str(path), 1.0)
