@@ -1,0 +1,127 @@
+"""Object point clouds from detection masks, per label (what the VLFM-style baselines use).
+
+:func:`object_points` lifts one mask to episode-frame 3D points: the mask is eroded (its
+edge often covers background), max-range and no-hit pixels are dropped, at most
+``max_points`` pixels are sampled, radius outliers are removed and the largest cluster of
+points linked closer than ``cluster_eps_m`` is kept. :class:`ObjectPointMap` accumulates
+such clouds per label, one point per voxel.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from sernav.geometry import CameraIntrinsics, Pose2D, camera_to_episode, depth_to_camera_points
+from sernav.mapping.config import DepthConfig, ObjectMapConfig
+
+FloatArray = NDArray[np.float64]
+
+_SQUARE = np.ones((3, 3), dtype=np.uint8)
+
+
+def object_points(
+    mask: NDArray[np.bool_],
+    depth_m: NDArray[np.floating],
+    pose: Pose2D,
+    intrinsics: CameraIntrinsics,
+    camera_height: float,
+    depth_config: DepthConfig,
+    config: ObjectMapConfig,
+) -> FloatArray:
+    """Episode-frame points ``(N, 3)`` of the object under ``mask``; empty when unreliable."""
+    m: NDArray[np.uint8] = np.asarray(mask, dtype=np.uint8).reshape(
+        intrinsics.height, intrinsics.width
+    )
+    if config.mask_erosion_iterations > 0:
+        m = np.asarray(cv2.erode(m, _SQUARE, iterations=config.mask_erosion_iterations))
+    d = np.asarray(depth_m, dtype=np.float64).reshape(intrinsics.height, intrinsics.width)
+    usable = (m > 0) & (d > 0.0) & (d < depth_config.max_depth - depth_config.max_range_tolerance)
+    flat = np.flatnonzero(usable)
+    if flat.size == 0:
+        return np.zeros((0, 3), dtype=np.float64)
+    if flat.size > config.max_points:
+        flat = flat[np.linspace(0, flat.size - 1, config.max_points).astype(np.int64)]
+    sample = np.zeros(usable.size, dtype=bool)
+    sample[flat] = True
+    cam = depth_to_camera_points(d, intrinsics, sample.reshape(usable.shape))
+    points = camera_to_episode(cam, pose, camera_height)
+    points = remove_radius_outliers(points, config.outlier_radius_m, config.outlier_min_neighbors)
+    cluster = largest_cluster(points, config.cluster_eps_m)
+    if cluster.shape[0] < config.min_cluster_points:
+        return np.zeros((0, 3), dtype=np.float64)
+    return cluster
+
+
+def remove_radius_outliers(points: FloatArray, radius: float, min_neighbors: int) -> FloatArray:
+    """Drop points with fewer than ``min_neighbors`` other points within ``radius``."""
+    if points.shape[0] == 0 or min_neighbors <= 0:
+        return points
+    counts = np.asarray(cKDTree(points).query_ball_point(points, radius, return_length=True))
+    return points[counts - 1 >= min_neighbors]
+
+
+def largest_cluster(points: FloatArray, eps: float) -> FloatArray:
+    """Points of the largest single-linkage cluster (links shorter than ``eps``).
+
+    Ties go to the cluster holding the earliest point, so the result is deterministic.
+    """
+    n = points.shape[0]
+    if n <= 1:
+        return points
+    pairs = cKDTree(points).query_pairs(eps, output_type="ndarray")
+    graph = coo_matrix((np.ones(pairs.shape[0]), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    best = int(np.argmax(np.bincount(labels)))
+    return np.asarray(points[labels == best])
+
+
+def voxel_unique(points: FloatArray, voxel: float) -> FloatArray:
+    """One point per ``voxel``-sized cube (the first in input order)."""
+    if points.shape[0] == 0:
+        return points
+    keys = np.floor(points / voxel).astype(np.int64)
+    _, first = np.unique(keys, axis=0, return_index=True)
+    return points[np.sort(first)]
+
+
+class ObjectPointMap:
+    """Episode-frame point clouds keyed by label."""
+
+    def __init__(self, config: ObjectMapConfig) -> None:
+        self.config = config
+        self._clouds: dict[str, FloatArray] = {}
+
+    def add(self, label: str, points: FloatArray) -> None:
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        if pts.shape[0] == 0:
+            return
+        old = self._clouds.get(label)
+        merged = pts if old is None else np.vstack([old, pts])
+        self._clouds[label] = voxel_unique(merged, self.config.voxel_m)
+
+    def labels(self) -> list[str]:
+        return sorted(self._clouds)
+
+    def points(self, label: str) -> FloatArray:
+        """The cloud of ``label`` ``(N, 3)``; empty if never seen."""
+        return self._clouds.get(label, np.zeros((0, 3), dtype=np.float64)).copy()
+
+    def nearest(self, label: str, xy: FloatArray) -> tuple[FloatArray, float] | None:
+        """Point of ``label``'s cloud nearest ``xy`` on the floor plan and its 2D distance."""
+        cloud = self._clouds.get(label)
+        if cloud is None:
+            return None
+        d = np.linalg.norm(cloud[:, :2] - np.asarray(xy, dtype=np.float64).reshape(1, 2), axis=1)
+        k = int(np.argmin(d))
+        return cloud[k].copy(), float(d[k])
+
+    def remove(self, label: str) -> None:
+        self._clouds.pop(label, None)
+
+    def clear(self) -> None:
+        self._clouds.clear()
