@@ -8,6 +8,7 @@ import itertools
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from numpy.typing import NDArray
 
 from sernav.errors import ConfigError
 from sernav.geometry import CameraIntrinsics, Pose2D
+from sernav.mapping import Frontier
 from sernav.perception.base import Detection
 from sernav.policy.apexnav import ApexNavAgent, ApexNavParams, load_thresholds
 from sernav.policy.apexnav_explore import (
@@ -164,7 +166,8 @@ CAM_H = 0.88
 
 def _reobserved(cloud: NDArray[np.float64], depth_value: float) -> int:
     depth = np.full((INTR.height, INTR.width), depth_value, dtype=np.float32)
-    return reobserved_points(cloud, depth, Pose2D(0.0, 0.0, 0.0), INTR, CAM_H, 0.11, 0.5, 4.9)
+    counts = reobserved_points([cloud], depth, Pose2D(0.0, 0.0, 0.0), INTR, CAM_H, 0.11, 0.5, 4.9)
+    return int(counts[0])
 
 
 def test_reobserved_points_along_pixel_rays() -> None:
@@ -181,6 +184,13 @@ def test_reobserved_points_along_pixel_rays() -> None:
     assert _reobserved(beside, 1.0) == 0
     assert _reobserved(far, 5.0) == 0  # beyond the 4.9 m observation range
     assert _reobserved(np.zeros((0, 3)), 2.0) == 0
+    # several clouds in one pass: counted per cloud
+    depth = np.full((INTR.height, INTR.width), 2.0, dtype=np.float32)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    clouds = [ahead, np.zeros((0, 3)), behind, np.vstack([ahead[:1], beside])]
+    counts = reobserved_points(clouds, depth, pose, INTR, CAM_H, 0.11, 0.5, 4.9)
+    assert counts.tolist() == [3, 0, 0, 1]
+    assert reobserved_points([], depth, pose, INTR, CAM_H, 0.11, 0.5, 4.9).tolist() == []
 
 
 # ------------------------------------------------------------------------ mode switch
@@ -419,3 +429,63 @@ def test_agent_approaches_suspicious_object_only_without_frontiers() -> None:
     # a target confidence at or below 0.01 is not even suspicious
     belief.labels["sofa"].confidence = 0.01
     assert agent.commit_target(StepContext(step=ctx.step + 1, pose=ctx.pose, nav=ctx.nav)) is None
+
+
+class LineMap:
+    """A stand-in for the navigation map: frontiers with given values, Euclidean costs."""
+
+    spec = SimpleNamespace(resolution=0.05)
+
+    def __init__(self, waypoints: Sequence[tuple[float, float]], values: Sequence[float]) -> None:
+        self.fronts = [
+            Frontier(points=np.array([w]), waypoint=np.array(w, dtype=float), size=1)
+            for w in waypoints
+        ]
+        self.values = dict(zip(waypoints, values, strict=True))
+        self.cost_calls = 0
+
+    def frontiers(self) -> list[Frontier]:
+        return list(self.fronts)
+
+    def frontier_values(self, frontiers: Sequence[Frontier]) -> NDArray[np.float64]:
+        return np.array([self.values[(f.waypoint[0], f.waypoint[1])] for f in frontiers])
+
+    def path_costs(
+        self, start: NDArray[np.float64], goals: Sequence[NDArray[np.float64]]
+    ) -> NDArray[np.float64]:
+        self.cost_calls += 1
+        return np.linalg.norm(np.stack(goals) - np.asarray(start), axis=1)
+
+
+# A = +1, B = -1.5, C = +3, D = +4 on a line through the agent, E and F far to the sides.
+LINE = [(1.0, 0.0), (-1.5, 0.0), (3.0, 0.0), (4.0, 0.0), (0.0, 5.0), (0.0, -5.0)]
+
+
+def _select(agent: ApexNavAgent, nav: LineMap, step: int) -> int | None:
+    ctx = StepContext(step=step, pose=Pose2D(0.0, 0.0, 0.0), nav=nav)  # type: ignore[arg-type]
+    return agent.select_frontier(ctx, nav.frontiers())
+
+
+def test_agent_semantic_mode_heads_for_the_first_frontier_of_the_tour() -> None:
+    agent = _agent([])
+    agent.reset("sofa")
+    # A-D value 0.5, E and F 0: mean 1/3, r = 1.5, cut = max(1.10, 1.35): A-D are high-value.
+    nav = LineMap(LINE, [0.5, 0.5, 0.5, 0.5, 0.0, 0.0])
+    assert _select(agent, nav, 0) == 1  # B: the open tour B, A, C, D (7 m) starts left
+    assert agent.mode == "semantic" and agent.tour == [1, 0, 2, 3]
+
+
+def test_agent_geometric_mode_takes_the_nearest_and_keeps_it_while_unchanged() -> None:
+    agent = _agent([])
+    agent.reset("sofa")
+    flat = LineMap(LINE, [0.3] * 6)
+    assert _select(agent, flat, 0) == 0  # A, the nearest
+    assert agent.mode == "geometric" and agent.tour == []
+    # Same frontiers, now with values that would call for the tour: the target is kept.
+    peaked = LineMap(LINE, [0.5, 0.5, 0.5, 0.5, 0.0, 0.0])
+    assert _select(agent, peaked, 1) == 0
+    assert peaked.cost_calls == 0
+    # A frontier disappears: the choice is made again.
+    fewer = LineMap(LINE[1:], [0.5, 0.5, 0.5, 0.0, 0.0])
+    assert _select(agent, fewer, 2) == 0  # B, now first in the list and first in the tour
+    assert agent.mode == "semantic"

@@ -19,8 +19,9 @@ c_l``.
 category's threshold (``sernav/data/apexnav/thresholds.yaml``, ApexNav's LLM-written table)
 and the target was detected at least twice. Confident objects are approached best first;
 the approach drops an object as soon as it stops being confident (its confidence is fused
-every step), so there is no separate re-verification. When no frontier is left, the object
-with the highest target confidence above 0.01 (a *suspicious* object) is approached.
+every step), so there is no separate re-verification. When no frontier is passable (none
+left, or none with a finite path cost), the object with the highest target confidence above
+0.01 (a *suspicious* object) is approached instead of stopping.
 
 **Exploration** (:mod:`sernav.policy.apexnav_explore`): semantic mode (ordered tour over
 the high-value frontiers) or geometric mode (shortest path), switched by the spread of the
@@ -35,6 +36,7 @@ merge within ``NavigationParams.merge_radius_m``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated, Literal
@@ -196,6 +198,7 @@ class ApexNavAgent(NavigationAgent):
         self._frame_depth: NDArray[np.floating] | None = None
         self._last_frontiers: tuple[tuple[int, int], ...] | None = None
         self._last_choice: FloatArray | None = None
+        self._cost_cache: tuple[tuple[int, bytes], FloatArray] | None = None
 
     def on_reset(self, target: str) -> None:
         rel = self.relations.for_target(target)
@@ -263,35 +266,48 @@ class ApexNavAgent(NavigationAgent):
         self._negative_observations(ctx.pose, detected)
 
     def _negative_observations(self, pose: Pose2D, detected: set[int]) -> None:
+        """Fuse a negative observation into every label of every cluster in range that got
+        no detection this frame (re-observed point counts from one batched projection)."""
         depth = self._frame_depth
         if depth is None:
             return
         p = self.apex_params
         far = min(p.max_observation_depth_m, self.max_depth)
+        keys: list[tuple[int, str]] = []
+        clouds: list[FloatArray] = []
         for cid, belief in self.beliefs.items():
             if cid in detected:
                 continue
             cluster = self.objects.get(cid)
-            reach = far + cluster.extent + p.voxel_m
-            if float(np.hypot(cluster.position[0] - pose.x, cluster.position[1] - pose.y)) > reach:
+            dx, dy = cluster.position[0] - pose.x, cluster.position[1] - pose.y
+            if math.hypot(dx, dy) > far + cluster.extent + p.voxel_m:
                 continue
-            counts = [
-                (
-                    label,
-                    reobserved_points(
-                        lb.cloud,
-                        depth,
-                        pose,
-                        self.intrinsics,
-                        self.params.mapping.camera_height,
-                        p.overlap_tolerance_m,
-                        self.min_depth,
-                        far,
-                    ),
-                )
-                for label, lb in belief.labels.items()
-            ]
-            negative_update(belief, counts, self.target, self.itm.last, p.negative_min_confidence)
+            for label, lb in belief.labels.items():
+                keys.append((cid, label))
+                clouds.append(lb.cloud)
+        if not keys:
+            return
+        counts = reobserved_points(
+            clouds,
+            depth,
+            pose,
+            self.intrinsics,
+            self.params.mapping.camera_height,
+            p.overlap_tolerance_m,
+            self.min_depth,
+            far,
+        )
+        per_cluster: dict[int, list[tuple[str, int]]] = {}
+        for (cid, label), n in zip(keys, counts, strict=True):
+            per_cluster.setdefault(cid, []).append((label, int(n)))
+        for cid, label_counts in per_cluster.items():
+            negative_update(
+                self.beliefs[cid],
+                label_counts,
+                self.target,
+                self.itm.last,
+                p.negative_min_confidence,
+            )
 
     # -------------------------------------------------------------- commitment
 
@@ -308,7 +324,7 @@ class ApexNavAgent(NavigationAgent):
         open_ids = [cid for cid in self.beliefs if cid not in self.skipped]
         confident = [cid for cid in open_ids if self.confident(self.beliefs[cid])]
         kind = "confident"
-        if not confident and not self._frontier_left(ctx):
+        if not confident and not self._passable_frontier(ctx):
             kind = "suspicious"
             confident = [
                 cid
@@ -323,8 +339,23 @@ class ApexNavAgent(NavigationAgent):
         self.commit_kind = kind
         return self.objects.get(best)
 
-    def _frontier_left(self, ctx: StepContext) -> bool:
-        return any(not self._forgotten(f.waypoint) for f in ctx.nav.frontiers())
+    def _passable_frontier(self, ctx: StepContext) -> bool:
+        """Whether a frontier the loop may still explore has a finite path cost (ApexNav
+        turns to suspicious objects only when no frontier is passable)."""
+        left = [f.waypoint for f in ctx.nav.frontiers() if not self._forgotten(f.waypoint)]
+        if not left:
+            return False
+        return bool(np.isfinite(self._path_costs(ctx, np.stack(left))).any())
+
+    def _path_costs(self, ctx: StepContext, waypoints: FloatArray) -> FloatArray:
+        """Path costs from the agent, computed once per step and frontier list."""
+        cells = np.round(waypoints / ctx.nav.spec.resolution).astype(np.int64)
+        key = (ctx.step, cells.tobytes())
+        if self._cost_cache is not None and self._cost_cache[0] == key:
+            return self._cost_cache[1]
+        costs = ctx.nav.path_costs(ctx.pose.xy, list(waypoints))
+        self._cost_cache = (key, costs)
+        return costs
 
     def on_failed_verification(self, ctx: StepContext, cluster: ObjectCluster) -> None:
         """The object could not be reached from here: skip it for the rest of this step
@@ -351,7 +382,7 @@ class ApexNavAgent(NavigationAgent):
         self, ctx: StepContext, waypoints: FloatArray, frontiers: Sequence[Frontier]
     ) -> int:
         p = self.apex_params
-        costs = ctx.nav.path_costs(ctx.pose.xy, list(waypoints))
+        costs = self._path_costs(ctx, waypoints)
         reachable = np.flatnonzero(np.isfinite(costs))
         self.tour = []
         if reachable.size == 0:

@@ -21,7 +21,7 @@ one small state object; the agent (:mod:`sernav.policy.apexnav`) wires them to t
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,6 +31,7 @@ from sernav.geometry import CameraIntrinsics, Pose2D, episode_to_camera, project
 from sernav.mapping.object_map import voxel_unique
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 
 
 def fuse_confidence(confidence: float, point_sum: int, n: int, observed: float) -> float:
@@ -123,7 +124,7 @@ def is_confident(
 
 
 def reobserved_points(
-    cloud: FloatArray,
+    clouds: Sequence[FloatArray],
     depth_m: NDArray[np.floating],
     pose: Pose2D,
     intrinsics: CameraIntrinsics,
@@ -131,33 +132,35 @@ def reobserved_points(
     tolerance_m: float,
     min_depth: float,
     max_depth: float,
-) -> int:
-    """How many points of ``cloud`` ``(M, 3)`` the depth image (metres, 0 = no hit) sees
-    again: the point projects into the image at a z-distance in ``(min_depth, max_depth]``
-    and the depth at its pixel lies within ``tolerance_m`` of that distance.
+) -> IntArray:
+    """For each cloud ``(M_k, 3)``, how many of its points the depth image (metres, 0 = no
+    hit) sees again: the point projects into the image at a z-distance in
+    ``(min_depth, max_depth]`` and the depth at its pixel lies within ``tolerance_m`` of
+    that distance. All clouds are projected in one pass.
 
     This is ApexNav's overlap count (object points within 1.1 voxels of a point of the
     frame's depth cloud) evaluated along each point's own pixel ray: an occluded point (the
     depth is nearer) and a point where the frame sees through empty space (the depth is
     farther) do not count.
     """
-    if cloud.shape[0] == 0:
-        return 0
-    cam = episode_to_camera(cloud, pose, camera_height)
+    counts = np.zeros(len(clouds), dtype=np.int64)
+    sizes = [int(c.shape[0]) for c in clouds]
+    if sum(sizes) == 0:
+        return counts
+    owner = np.repeat(np.arange(len(clouds)), sizes)
+    cam = episode_to_camera(np.concatenate([c.reshape(-1, 3) for c in clouds]), pose, camera_height)
     z = -cam[:, 2]
     front = (z > min_depth) & (z <= max_depth)
     if not bool(front.any()):
-        return 0
+        return counts
     uv = project_to_pixels(cam[front], intrinsics)
     u = np.floor(uv[:, 0]).astype(np.int64)
     v = np.floor(uv[:, 1]).astype(np.int64)
     inside = (u >= 0) & (u < intrinsics.width) & (v >= 0) & (v < intrinsics.height)
-    if not bool(inside.any()):
-        return 0
     depth = np.asarray(depth_m, dtype=np.float64).reshape(intrinsics.height, intrinsics.width)
     seen = depth[v[inside], u[inside]]
     hit = (seen > 0.0) & (np.abs(seen - z[front][inside]) <= tolerance_m)
-    return int(hit.sum())
+    return np.bincount(owner[front][inside][hit], minlength=len(clouds)).astype(np.int64)
 
 
 def negative_update(
