@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from tests.mapping.synthetic import render_depth, room_boxes
 
-from sernav.geometry import Pose2D, heading_vector
+from sernav.geometry import CameraIntrinsics, Pose2D, heading_vector
+from sernav.mapping import NavigationMap
 from sernav.planning import (
     Controller,
     ControllerConfig,
@@ -24,6 +26,8 @@ from sernav.planning import (
 from sernav.planning.controller import point_at_arc_length, project_on_polyline
 from sernav.types import Action
 
+#: A small camera keeps the mapped scenes below fast; the map layers do not depend on it.
+SMALL = CameraIntrinsics(width=160, height=120, hfov_deg=79.0)
 STEP = 0.25
 TURN = math.radians(30.0)
 
@@ -154,3 +158,110 @@ def test_spin_and_recovery_sequences() -> None:
     np.testing.assert_allclose(
         collision_point(Pose2D(1.0, 2.0, math.pi / 2), 0.18, 0.1), [1.0, 2.28], atol=1e-12
     )
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi))
+def test_face_turns_the_short_way_and_converges(yaw: float, bearing: float) -> None:
+    ctrl = Controller(ControllerConfig())
+    target = np.array([2.0 * math.cos(bearing), 2.0 * math.sin(bearing)])
+    pose = Pose2D(0.0, 0.0, yaw)
+    first = ctrl.face(pose, target)
+    err = heading_error(pose, target)
+    if abs(err) <= math.radians(15.0):
+        assert first is None
+    else:
+        assert first == (Action.TURN_LEFT if err > 0 else Action.TURN_RIGHT)
+    for _ in range(7):  # at most 180 deg / 30 deg = 6 turns
+        a = ctrl.face(pose, target)
+        if a is None:
+            break
+        pose = apply(pose, a)
+    assert ctrl.face(pose, target) is None
+    assert abs(heading_error(pose, target)) <= math.radians(15.0) + 1e-9
+
+
+def test_controller_follows_a_u_turn_in_order_and_stops_at_the_end() -> None:
+    """Out along y = 0 and back along y = 0.3: progress never jumps to the return leg."""
+    ctrl = Controller(ControllerConfig())
+    path = line((0.0, 0.0), (2.0, 0.0), (2.0, 0.3), (0.0, 0.3))
+    pose = Pose2D(0.0, 0.0, 0.0)
+    xs = []
+    actions = []
+    for _ in range(60):
+        a = ctrl.next_action(pose, path)
+        actions.append(a)
+        if a == Action.STOP:
+            break
+        pose = apply(pose, a)
+        xs.append(pose.x)
+    assert actions[-1] == Action.STOP
+    assert max(xs) >= 1.5  # went out to the far end first
+    assert float(np.linalg.norm(pose.xy - path.goal)) < 0.25
+    assert set(actions) <= {Action.MOVE_FORWARD, Action.TURN_LEFT, Action.TURN_RIGHT, Action.STOP}
+    # A new path object restarts the progress from its beginning.
+    again = line((0.0, 0.0), (2.0, 0.0), (2.0, 0.3), (0.0, 0.3))
+    assert ctrl.next_action(Pose2D(0.0, 0.0, 0.0), again) == Action.MOVE_FORWARD
+
+
+def test_no_progress_needs_a_full_window() -> None:
+    det = StuckDetector(StuckConfig(no_progress_steps=5, min_progress_m=0.2))
+    pose = Pose2D(0.0, 0.0, 0.0)
+    for _ in range(4):
+        det.observe(pose, Action.TURN_LEFT)
+        assert not det.no_progress
+    det.observe(pose, Action.TURN_LEFT)
+    assert det.no_progress
+    # Turns are never collisions, however little the agent moves.
+    assert det.consecutive_collisions == 0 and not det.collided
+
+
+def mapped_corridor(wall_on_right: bool) -> NavigationMap:
+    """The agent at the origin, facing +x, a wall 0.3 m to one side, open space on the other."""
+    y0, y1 = (-0.4, -0.3) if wall_on_right else (0.3, 0.4)
+    wall = (-2.0, y0, 0.0, 3.0, y1, 2.5)
+    boxes = [*room_boxes(-2.0, -2.5, 3.0, 2.5), wall]
+    nav = NavigationMap(SMALL)
+    for k in range(12):
+        pose = Pose2D(0.0, 0.0, k * math.pi / 6)
+        nav.update(render_depth(pose, boxes, SMALL), pose)
+    return nav
+
+
+@pytest.mark.parametrize("wall_on_right", [True, False])
+def test_recovery_turns_away_from_the_blocked_side(wall_on_right: bool) -> None:
+    nav = mapped_corridor(wall_on_right)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    turn = nav.freer_turn(pose)
+    assert turn == (Action.TURN_LEFT if wall_on_right else Action.TURN_RIGHT)
+    cfg = StuckConfig()
+    actions = recovery_actions(turn, cfg)
+    for a in actions:
+        pose = apply(pose, a)
+    # After the recovery the agent has turned away from the wall and walked off it.
+    away = pose.y if wall_on_right else -pose.y
+    assert away > 0.3
+
+
+def test_collision_marks_block_the_plan_straight_ahead() -> None:
+    nav = NavigationMap(SMALL)
+    boxes = room_boxes(-2.0, -2.5, 4.0, 2.5)
+    for k in range(12):
+        p = Pose2D(0.0, 0.0, k * math.pi / 6)
+        nav.update(render_depth(p, boxes, SMALL), p)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    goal = np.array([2.0, 0.0])
+    before = nav.plan(pose.xy, goal)
+    assert before is not None and float(np.abs(before.points[:, 1]).max()) < 0.1
+    # Something the camera cannot see (glass) stops the agent: repeated collisions ahead.
+    det = StuckDetector(StuckConfig())
+    det.observe(pose, None)
+    for _ in range(2):
+        det.observe(pose, Action.MOVE_FORWARD)
+        assert det.collided
+        nav.mark_obstacle(collision_point(pose, 0.18, 0.1), 0.1)
+    assert det.stuck
+    after = nav.plan(pose.xy, goal)
+    assert after is not None
+    assert float(np.abs(after.points[:, 1]).max()) > 0.2  # goes around the marked disc
+    assert not nav.is_navigable(collision_point(pose, 0.18, 0.1))
