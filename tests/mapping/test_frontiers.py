@@ -9,7 +9,15 @@ import numpy as np
 from tests.mapping.synthetic import HABITAT, render_depth, room_boxes
 
 from sernav.geometry import GridSpec, Pose2D
-from sernav.mapping import FrontierConfig, MappingConfig, NavigationMap
+from sernav.mapping import (
+    FrontierConfig,
+    FrontierMap,
+    MappingConfig,
+    NavigationMap,
+    ObstacleConfig,
+    ObstacleMap,
+    Window,
+)
 from sernav.mapping.frontiers import split_cluster
 
 CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=np.uint8)
@@ -111,3 +119,32 @@ def test_split_cluster_halves_a_long_line() -> None:
         assert float(np.linalg.norm(centred, axis=1).max()) <= 1.5
     assert split_cluster(line, spec, None)[0] is line
     assert split_cluster(np.zeros((0, 2), dtype=np.int64), spec, 1.5) == []
+
+
+def hand_made_frontiers(min_cells: int) -> list:  # type: ignore[type-arg]
+    """All known and free except a one-cell hole and a 1 x 10 unknown strip."""
+    spec = GridSpec(origin=(0.0, 0.0), resolution=0.05, shape=(60, 60))
+    om = ObstacleMap(spec, ObstacleConfig())
+    om.explored[:] = 1
+    om.explored[10, 10] = 0
+    om.explored[40, 20:30] = 0
+    om.known = Window(0, 60, 0, 60)
+    fm = FrontierMap(om, FrontierConfig(min_cells=min_cells, split_radius_m=None))
+    fm.refresh(om.known)
+    return fm.frontiers()
+
+
+def test_clusters_are_8_connected_small_ones_dropped_one_waypoint_each() -> None:
+    # The hole's four neighbours touch diagonally: one cluster of 4 (< 5 cells: dropped);
+    # the strip's ring is one cluster of 10 + 10 + 2 cells.
+    kept = hand_made_frontiers(min_cells=5)
+    assert [f.size for f in kept] == [22]
+    both = hand_made_frontiers(min_cells=4)
+    assert sorted(f.size for f in both) == [4, 22]
+    spec = GridSpec(origin=(0.0, 0.0), resolution=0.05, shape=(60, 60))
+    for f in both:
+        assert f.waypoint.shape == (2,)
+        # The waypoint is a cell of its own cluster (so it is free and navigable).
+        assert bool((np.abs(f.points - f.waypoint).sum(axis=1) < 1e-9).any())
+    ring = next(f for f in both if f.size == 22)
+    np.testing.assert_allclose(ring.centroid, spec.to_point(np.array([[40, 24.5]]))[0])
