@@ -78,9 +78,9 @@ def collect_views(
             x, z = points[int(p)]
             yaw = float(rng.uniform(-math.pi, math.pi))
             shots.append((1000 + k, env.render_at((float(x), height, float(z)), yaw)))
-        out += [
-            BenchView(key, step, target, o, metric_depth(env, o[DEPTH]), table) for step, o in shots
-        ]
+        for step, o in shots:
+            depth_m = metric_depth(env, np.asarray(o[DEPTH], dtype=np.float32))
+            out.append(BenchView(key, step, target, o, depth_m, table))
     return out
 
 
@@ -118,10 +118,11 @@ def run_frame(
 ) -> int:
     """One step's perception: publish, detect, read every mask, score the ITM."""
     feed.publish(SimulatorFrame.from_observations(v.observations, v.table, v.episode_key, v.step))
-    detections = detector.detect(v.observations[RGB], v.depth_m, labels)
+    rgb = np.asarray(v.observations[RGB], dtype=np.uint8)
+    detections = detector.detect(rgb, v.depth_m, labels)
     for d in detections:
         _ = d.mask
-    itm.score(v.observations[RGB], v.target)
+    itm.score(rgb, v.target)
     return len(detections)
 
 
@@ -137,7 +138,7 @@ def main() -> None:
     env = make_env(args.dataset, args.split)
     relations = load_relations("default", args.dataset.split("-")[0])
     targets = sorted(relations.targets)
-    query_sets = {
+    query_sets: dict[str, dict[str, tuple[str, ...]]] = {
         "target": {t: (t,) for t in targets},
         "sernav": {t: relations.targets[t].query_labels() for t in targets},
     }
