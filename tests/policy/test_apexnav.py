@@ -125,37 +125,40 @@ def test_best_label_is_argmax_of_points_times_confidence() -> None:
 # -------------------------------------------------------------------------- commitment
 
 
+def _rule(belief: ObjectBelief, threshold: float = 0.6) -> bool:
+    """The sofa rule: category threshold, at least 2 detections, best-label floor 0.1."""
+    return is_confident(belief, "sofa", threshold, min_observations=2, floor=0.1)
+
+
 def test_commitment_needs_threshold_two_observations_and_best_label() -> None:
-    rule = {"target": "sofa", "threshold": 0.6, "min_observations": 2, "floor": 0.1}
     belief = ObjectBelief()
     belief.detect("sofa", _points(3), 0.9, VOXEL)
-    assert not is_confident(belief, **rule)  # one detection only
+    assert not _rule(belief)  # one detection only
     belief.detect("sofa", _points(3), 0.9, VOXEL)
-    assert is_confident(belief, **rule)
+    assert _rule(belief)
     # below the category threshold
     weak = ObjectBelief()
     weak.detect("sofa", _points(3), 0.55, VOXEL)
     weak.detect("sofa", _points(3), 0.55, VOXEL)
-    assert not is_confident(weak, **rule)
-    assert is_confident(weak, **{**rule, "threshold": 0.5})
+    assert not _rule(weak)
+    assert _rule(weak, threshold=0.5)
     # a look-alike with more support wins the label
     belief.detect("armchair", _points(20), 0.6, VOXEL)
-    assert not is_confident(belief, **rule)
+    assert not _rule(belief)
 
 
 def test_negative_observations_withdraw_commitment() -> None:
-    rule = {"target": "sofa", "threshold": 0.6, "min_observations": 2, "floor": 0.1}
     belief = ObjectBelief()
     belief.detect("sofa", _points(4), 0.75, VOXEL)
     belief.detect("sofa", _points(4), 0.75, VOXEL)  # S = 8, c = 0.75
-    assert is_confident(belief, **rule)
+    assert _rule(belief)
     negative_update(belief, [("sofa", 4)], "sofa", 0.3, min_confidence=1e-3)
     # S = 12: (8/12) 0.75 + (4/12) 0.3 = 0.6 -> still exactly at the threshold
     assert belief.confidence("sofa") == pytest.approx(0.6)
     negative_update(belief, [("sofa", 4)], "sofa", 0.3, min_confidence=1e-3)
     # S = 16: (12/16) 0.6 + (4/16) 0.3 = 0.525
     assert belief.confidence("sofa") == pytest.approx(0.525)
-    assert not is_confident(belief, **rule)
+    assert not _rule(belief)
 
 
 # ------------------------------------------------------------------ re-observed points
@@ -219,6 +222,8 @@ def test_semantic_mode_when_one_frontier_stands_out() -> None:
 
 def test_geometric_mode_when_values_are_flat_or_close_to_their_mean() -> None:
     assert _mode([0.30, 0.29, 0.31]) == ("geometric", ())  # sigma 0.008 < 0.015
+    # r = 1.24 > 1.10 but sigma 0.009 < 0.015 (low values: the spread is what counts)
+    assert _mode([0.05, 0.05, 0.07]) == ("geometric", ())
     # sigma 0.041 > 0.015 but r = 1.05 < 1.10
     assert _mode([1.0, 1.05, 0.95, 1.05, 0.95]) == ("geometric", ())
     assert _mode([0.0, 0.0]) == ("geometric", ())
@@ -237,8 +242,8 @@ def test_high_value_set_follows_value_then_path_cost() -> None:
 
 
 def _line_costs(start: float, xs: Sequence[float]) -> NDArray[np.float64]:
-    nodes = np.array([start, *xs])
-    return np.abs(nodes[:, None] - nodes[None, :])
+    nodes = np.array([start, *xs], dtype=np.float64)
+    return np.asarray(np.abs(nodes[:, None] - nodes[None, :]), dtype=np.float64)
 
 
 def test_open_tour_on_four_points_hand_checked() -> None:
@@ -454,7 +459,7 @@ class LineMap:
         self, start: NDArray[np.float64], goals: Sequence[NDArray[np.float64]]
     ) -> NDArray[np.float64]:
         self.cost_calls += 1
-        return np.linalg.norm(np.stack(goals) - np.asarray(start), axis=1)
+        return np.asarray(np.linalg.norm(np.stack(goals) - np.asarray(start), axis=1))
 
 
 # A = +1, B = -1.5, C = +3, D = +4 on a line through the agent, E and F far to the sides.
