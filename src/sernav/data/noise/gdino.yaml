@@ -1,7 +1,8 @@
 # Simulated open-vocabulary detector modelled on Grounding DINO (+ SAM masks), as used by
 # VLFM-style agents for every category. Every number is an assumption written once from
-# published behaviour of such detectors in indoor scenes (see docs/perception.md, section
-# "Assumptions"); none is tuned on navigation results. noise_scale multiplies all noise.
+# general knowledge of how such detectors behave in indoor scenes, not measured on real
+# detector outputs (see docs/perception.md, section "Assumptions"); none is tuned on
+# navigation results. noise_scale multiplies all noise.
 name: gdino
 description: Grounding DINO-like open-vocabulary detector for all labels (noisier)
 
