@@ -1,0 +1,58 @@
+"""Nearest-frontier baseline: explore the closest frontier, commit to the first target
+detection, approach it and stop (no re-verification)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from sernav.mapping import Frontier
+from sernav.policy.navigation import NavigationAgent, StepContext
+from sernav.policy.sernav.evidence import ObjectCluster
+
+
+def nearest_frontier(ctx: StepContext, frontiers: Sequence[Frontier]) -> int | None:
+    """Index of the frontier with the smallest path cost (Euclidean if none is reachable)."""
+    if not frontiers:
+        return None
+    waypoints = [f.waypoint for f in frontiers]
+    costs = ctx.nav.path_costs(ctx.pose.xy, waypoints)
+    if not bool(np.isfinite(costs).any()):
+        costs = np.linalg.norm(np.stack(waypoints) - ctx.pose.xy, axis=1)
+    return int(np.argmin(costs))
+
+
+class FirstDetectionCommitment:
+    """Commit to the earliest cluster that got a target detection; drop it if it fails."""
+
+    def __init__(self, min_confidence: float) -> None:
+        self.min_confidence = min_confidence
+        self.rejected: set[int] = set()
+
+    def candidate(self, agent: NavigationAgent) -> ObjectCluster | None:
+        if agent.committed is not None and agent.committed.cluster_id not in self.rejected:
+            return agent.committed
+        for cluster in agent.objects.clusters:
+            if cluster.cluster_id in self.rejected:
+                continue
+            ev = cluster.labels.get(agent.target)
+            if ev is not None and ev.views and ev.latest_confidence >= self.min_confidence:
+                return cluster
+        return None
+
+
+class FrontierAgent(NavigationAgent):
+    name = "frontier"
+
+    def on_reset(self, target: str) -> None:
+        self.commitment = FirstDetectionCommitment(min_confidence=0.0)
+
+    def commit_target(self, ctx: StepContext) -> ObjectCluster | None:
+        return self.commitment.candidate(self)
+
+    def on_failed_verification(self, ctx: StepContext, cluster: ObjectCluster) -> None:
+        self.commitment.rejected.add(cluster.cluster_id)
+
+    def select_frontier(self, ctx: StepContext, frontiers: Sequence[Frontier]) -> int | None:
+        return nearest_frontier(ctx, frontiers)

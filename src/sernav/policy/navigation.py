@@ -1,0 +1,421 @@
+"""The navigation loop every agent shares: spin, explore, approach, verify, stop.
+
+:class:`NavigationAgent` turns observations into maps (:class:`~sernav.mapping.NavigationMap`),
+detections into object clusters (:class:`~sernav.policy.sernav.evidence.ObjectEvidenceMap`),
+and a *goal* into discrete actions (planner + controller + stuck recovery). What differs
+between agents is only the decision: which labels to ask the detector for, how clusters
+become a commitment, which frontier to explore. Subclasses implement those hooks:
+
+- :meth:`query_labels` -- the open vocabulary of this target;
+- :meth:`uses_value_map` -- whether to compute the image-text score each step;
+- :meth:`observe` -- fuse this step's object observations (the decision layer's update);
+- :meth:`commit_target` -- the cluster to approach now, or None to explore;
+- :meth:`select_frontier` -- the frontier to explore;
+- :meth:`verify` / :meth:`on_failed_verification` / :meth:`on_frontier_reached`.
+
+The time spent in the hooks is the *decision* time reported per step (paper Table 4).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field
+
+from sernav.config import StrictModel
+from sernav.geometry import (
+    CameraIntrinsics,
+    Pose2D,
+    episode_to_camera,
+    pose_from_gps_compass,
+    project_to_pixels,
+)
+from sernav.mapping import Frontier, MappingConfig, NavigationMap, denormalize_depth
+from sernav.mapping.object_map import object_points
+from sernav.perception.base import Detection
+from sernav.planning import (
+    Controller,
+    ControllerConfig,
+    Path,
+    StuckConfig,
+    StuckDetector,
+    collision_point,
+    recovery_actions,
+    spin_actions,
+)
+from sernav.policy.base import DebugState, Perception
+from sernav.policy.sernav.evidence import ObjectCluster, ObjectEvidenceMap, ObjectObservation
+from sernav.types import COMPASS, DEPTH, GPS, RGB, Action, Observations
+
+FloatArray = NDArray[np.float64]
+
+
+class NavigationParams(StrictModel):
+    """Settings of the shared loop (the same for every agent)."""
+
+    #: Initial look-around: 12 x 30 deg (VLFM, ApexNav).
+    spin_turns: int = Field(default=12, ge=0)
+    #: STOP when the committed object's nearest point is this close (m). Habitat's view
+    #: points lie within 1.0 m of the object's box, so 0.8 m leaves a margin.
+    stop_radius_m: float = Field(default=0.8, gt=0.0)
+    #: A frontier counts as reached within this distance (m) of its waypoint.
+    frontier_reached_m: float = Field(default=0.5, gt=0.0)
+    #: Frontiers whose waypoint lies within this distance (m) of a reached or unreachable
+    #: one are not chosen again.
+    frontier_forget_m: float = Field(default=0.5, gt=0.0)
+    #: How many frontiers are tried (best first) when planning to one fails.
+    frontier_attempts: int = Field(default=4, ge=1)
+    #: A cluster is "in view" for a failed verification within this range (m) ...
+    verify_range_m: float = Field(default=3.5, gt=0.0)
+    #: ... and when its projected centre lies this far (pixels) inside the image.
+    verify_margin_px: int = Field(default=20, ge=0)
+    #: A view counts as unoccluded when the depth at the cluster's pixel is at least the
+    #: cluster's distance minus this (m).
+    occlusion_tolerance_m: float = Field(default=0.5, ge=0.0)
+    #: View bins for multi-view support: the camera's position cell (m), see view_key.
+    view_bin_m: float = Field(default=0.5, gt=0.0)
+    #: Object clusters: association radius (m) and the sigma scale kappa (see evidence.py).
+    merge_radius_m: float = Field(default=0.5, gt=0.0)
+    kappa: float = Field(default=1.5, gt=0.0)
+    #: Points kept per cluster for distance queries.
+    max_cluster_points: int = Field(default=400, ge=10)
+    mapping: MappingConfig = MappingConfig()
+    controller: ControllerConfig = ControllerConfig()
+    stuck: StuckConfig = StuckConfig()
+
+
+@dataclass
+class StepContext:
+    """What the hooks get each step."""
+
+    step: int
+    pose: Pose2D
+    nav: NavigationMap
+
+
+class NavigationAgent:
+    """Base class implementing :class:`sernav.policy.base.Agent` around decision hooks."""
+
+    name = "navigation"
+
+    def __init__(
+        self,
+        perception: Perception,
+        intrinsics: CameraIntrinsics,
+        params: NavigationParams,
+        min_depth: float = 0.5,
+        max_depth: float = 5.0,
+        multilabel: bool = True,
+    ) -> None:
+        self.perception = perception
+        self.intrinsics = intrinsics
+        self.params = params
+        self.min_depth = min_depth
+        self.max_depth = max_depth
+        self.controller = Controller(params.controller)
+        self._multilabel = multilabel
+        self.target = ""
+        self._begin_episode("")
+
+    # ------------------------------------------------------------------ lifecycle
+
+    def _begin_episode(self, target: str) -> None:
+        p = self.params
+        self.target = target
+        self.nav = NavigationMap(self.intrinsics, p.mapping)
+        self.objects = ObjectEvidenceMap(p.merge_radius_m, p.kappa, multilabel=self._multilabel)
+        self.cluster_points: dict[int, FloatArray] = {}
+        self.stuck = StuckDetector(p.stuck)
+        self.queue: list[Action] = spin_actions(p.spin_turns)
+        self.step = 0
+        self.phase = "spin"
+        self.stop_reason: str | None = None
+        self.last_action: Action | None = None
+        self.pose = Pose2D(0.0, 0.0, 0.0)
+        self.path: Path | None = None
+        self.goal_frontier: Frontier | None = None
+        self.committed: ObjectCluster | None = None
+        self.commit_point: FloatArray | None = None
+        self.forgotten: list[FloatArray] = []
+        self.trajectory: list[tuple[float, float, float]] = []
+        self.decision_seconds = 0.0
+        self.decision_steps = 0
+        self.last_detections: list[Detection] = []
+        self._depth_m: NDArray[np.floating] = np.zeros(
+            (self.intrinsics.height, self.intrinsics.width), dtype=np.float32
+        )
+
+    def reset(self, target_name: str) -> None:
+        self._begin_episode(target_name)
+        self.on_reset(target_name)
+
+    def debug_state(self) -> DebugState:
+        extras: dict[str, object] = {
+            "decision_ms_mean": (
+                1000.0 * self.decision_seconds / self.decision_steps if self.decision_steps else 0.0
+            ),
+            "llm_calls": 0,
+            "trajectory": list(self.trajectory),
+            "clusters": len(self.objects),
+        }
+        if self.commit_point is not None:
+            extras["commit_point"] = (float(self.commit_point[0]), float(self.commit_point[1]))
+        extras.update(self.extra_debug())
+        return DebugState(phase=self.phase, stop_reason=self.stop_reason, extras=extras)
+
+    # ---------------------------------------------------------------------- hooks
+
+    def on_reset(self, target: str) -> None:
+        """Per-episode state of the decision layer."""
+
+    def query_labels(self) -> Sequence[str]:
+        return (self.target,)
+
+    def uses_value_map(self) -> bool:
+        return False
+
+    def observe(self, ctx: StepContext, observations: Sequence[ObjectObservation]) -> None:
+        """Fuse this step's observations (default: the shared multi-view clusters)."""
+        self.objects.add_view(observations, self.view_key(ctx.pose), ctx.step, self.visible)
+
+    def commit_target(self, ctx: StepContext) -> ObjectCluster | None:
+        raise NotImplementedError
+
+    def select_frontier(self, ctx: StepContext, frontiers: Sequence[Frontier]) -> int | None:
+        raise NotImplementedError
+
+    def verify(self, ctx: StepContext, cluster: ObjectCluster) -> bool:
+        """Whether the committed cluster may be stopped at (default: no re-verification)."""
+        return True
+
+    def on_failed_verification(self, ctx: StepContext, cluster: ObjectCluster) -> None:
+        """The committed cluster failed verification or cannot be reached."""
+
+    def on_frontier_reached(self, ctx: StepContext, frontier: Frontier) -> None:
+        """The agent arrived at the frontier it was exploring."""
+
+    def extra_debug(self) -> dict[str, object]:
+        return {}
+
+    # ----------------------------------------------------------------------- step
+
+    def act(self, observations: Observations) -> int:
+        rgb = np.asarray(observations[RGB], dtype=np.uint8)
+        depth_obs = np.asarray(observations[DEPTH], dtype=np.float32)
+        depth_m = denormalize_depth(depth_obs, self.min_depth, self.max_depth)
+        self._depth_m = depth_m
+        pose = pose_from_gps_compass(
+            np.asarray(observations[GPS], dtype=np.float64),
+            np.asarray(observations[COMPASS], dtype=np.float64),
+        )
+        self.pose = pose
+        self.trajectory.append((pose.x, pose.y, pose.yaw))
+        self.stuck.observe(pose, self.last_action)
+        if self.stuck.collided:
+            p = self.params
+            self.nav.mark_obstacle(
+                collision_point(
+                    pose, p.mapping.obstacles.agent_radius, p.stuck.blocked_mark_radius_m
+                ),
+                p.stuck.blocked_mark_radius_m,
+            )
+        score = self.perception.semantic.score(rgb, self.target) if self.uses_value_map() else None
+        self.nav.update(depth_m, pose, score)
+        detections = self.perception.detector.detect(rgb, depth_m, list(self.query_labels()))
+        self.last_detections = detections
+        observed, pts = self._lift(detections, depth_m, pose)
+        ctx = StepContext(step=self.step, pose=pose, nav=self.nav)
+        t0 = time.perf_counter()
+        self.observe(ctx, observed)
+        self._remember_points(observed, pts)
+        self.decision_seconds += time.perf_counter() - t0
+        self.decision_steps += 1
+        action = self._next_action(ctx, depth_m)
+        self.last_action = action
+        self.step += 1
+        return int(action)
+
+    def _next_action(self, ctx: StepContext, depth_m: NDArray[np.floating]) -> Action:
+        if self.queue:
+            return self.queue.pop(0)
+        if self.stuck.stuck:
+            self.stuck.reset()
+            self.path = None
+            self.queue = recovery_actions(self.nav.freer_turn(ctx.pose), self.params.stuck)
+            return self.queue.pop(0)
+        self.phase = "explore"
+        t0 = time.perf_counter()
+        try:
+            action = self._approach(ctx)
+            if action is None:
+                action = self._explore(ctx)
+        finally:
+            self.decision_seconds += time.perf_counter() - t0
+        return action
+
+    # -------------------------------------------------------------------- approach
+
+    def _approach(self, ctx: StepContext) -> Action | None:
+        for _ in range(3):  # a failed candidate lets the next one be considered
+            cluster = self.commit_target(ctx)
+            if cluster is None:
+                self.committed = None
+                self.commit_point = None
+                return None
+            self.phase = "approach"
+            self.committed = cluster
+            nearest, dist = self._nearest_point(cluster, ctx.pose)
+            self.commit_point = nearest
+            if dist <= self.params.stop_radius_m:
+                if self.verify(ctx, cluster):
+                    self.stop_reason = "target"
+                    return Action.STOP
+                self.on_failed_verification(ctx, cluster)
+                continue
+            path = self.nav.plan(
+                ctx.pose.xy, nearest, goal_radius=max(self.params.stop_radius_m - 0.2, 0.1)
+            )
+            if path is None:
+                self.on_failed_verification(ctx, cluster)
+                continue
+            self.path = path
+            action = self.controller.next_action(ctx.pose, path)
+            if action == Action.STOP:
+                # The path ended outside the stop radius: step towards the object.
+                face = self.controller.face(ctx.pose, nearest)
+                return face if face is not None else Action.MOVE_FORWARD
+            return action
+        return None
+
+    def _nearest_point(self, cluster: ObjectCluster, pose: Pose2D) -> tuple[FloatArray, float]:
+        pts = self.cluster_points.get(cluster.cluster_id)
+        if pts is None or pts.shape[0] == 0:
+            p = np.asarray(cluster.position, dtype=np.float64)
+            return p, float(np.linalg.norm(p - pose.xy))
+        d = np.linalg.norm(pts[:, :2] - pose.xy, axis=1)
+        k = int(np.argmin(d))
+        return np.asarray(pts[k, :2]), float(d[k])
+
+    # --------------------------------------------------------------------- explore
+
+    def _explore(self, ctx: StepContext) -> Action:
+        frontiers = [f for f in self.nav.frontiers() if not self._forgotten(f.waypoint)]
+        for _ in range(self.params.frontier_attempts):
+            if not frontiers:
+                break
+            k = self.select_frontier(ctx, frontiers)
+            if k is None:
+                break
+            frontier = frontiers[k]
+            if (
+                float(np.linalg.norm(frontier.waypoint - ctx.pose.xy))
+                < self.params.frontier_reached_m
+            ):
+                self._reached(ctx, frontier)
+                frontiers.pop(k)
+                continue
+            path = self.nav.plan(ctx.pose.xy, frontier.waypoint)
+            if path is None:
+                self.forgotten.append(np.asarray(frontier.waypoint))
+                frontiers.pop(k)
+                continue
+            self.goal_frontier = frontier
+            self.path = path
+            action = self.controller.next_action(ctx.pose, path)
+            if action == Action.STOP:
+                self._reached(ctx, frontier)
+                frontiers.pop(k)
+                continue
+            return action
+        self.stop_reason = "no_frontier"
+        return Action.STOP
+
+    def _reached(self, ctx: StepContext, frontier: Frontier) -> None:
+        self.forgotten.append(np.asarray(frontier.waypoint))
+        self.on_frontier_reached(ctx, frontier)
+
+    def _forgotten(self, waypoint: FloatArray) -> bool:
+        if not self.forgotten:
+            return False
+        d = np.linalg.norm(np.asarray(self.forgotten) - waypoint, axis=1)
+        return bool(d.min() < self.params.frontier_forget_m)
+
+    # ------------------------------------------------------------ object evidence
+
+    def _lift(
+        self, detections: Sequence[Detection], depth_m: NDArray[np.floating], pose: Pose2D
+    ) -> tuple[list[ObjectObservation], list[FloatArray]]:
+        """Detections -> map observations (mask x depth, outliers removed)."""
+        cfg = self.params.mapping
+        out: list[ObjectObservation] = []
+        pts_out: list[FloatArray] = []
+        for det in detections:
+            pts = object_points(
+                det.mask, depth_m, pose, self.intrinsics, cfg.camera_height, cfg.depth, cfg.objects
+            )
+            if pts.shape[0] == 0:
+                continue
+            centre = pts[:, :2].mean(axis=0)
+            extent = float(np.percentile(np.linalg.norm(pts[:, :2] - centre, axis=1), 90))
+            out.append(
+                ObjectObservation(
+                    label=det.label,
+                    confidence=det.confidence,
+                    position=(float(centre[0]), float(centre[1])),
+                    extent=extent,
+                    height=float(pts[:, 2].mean()),
+                )
+            )
+            pts_out.append(pts)
+        return out, pts_out
+
+    def _remember_points(
+        self, observed: Sequence[ObjectObservation], pts: Sequence[FloatArray]
+    ) -> None:
+        """Keep a bounded point set per cluster (for distances to the object's surface)."""
+        if not observed:
+            return
+        centres = {c.cluster_id: np.asarray(c.position) for c in self.objects.clusters}
+        for obs, p in zip(observed, pts, strict=True):
+            best = min(
+                centres,
+                key=lambda cid: float(np.linalg.norm(centres[cid] - np.asarray(obs.position))),
+            )
+            old = self.cluster_points.get(best)
+            merged = p if old is None else np.concatenate([old, p])
+            if merged.shape[0] > self.params.max_cluster_points:
+                idx = np.linspace(0, merged.shape[0] - 1, self.params.max_cluster_points)
+                merged = merged[idx.astype(np.int64)]
+            self.cluster_points[best] = merged
+
+    def view_key(self, pose: Pose2D) -> tuple[int, int]:
+        """The view bin of a pose: its ``view_bin_m`` position cell.
+
+        Heading is left out on purpose: turning on the spot shows the same side of an
+        object from the same place, so it must not add multi-view support (a spin would
+        otherwise give a look-alike three "views" in three steps).
+        """
+        b = self.params.view_bin_m
+        return (math.floor(pose.x / b), math.floor(pose.y / b))
+
+    def visible(self, cluster: ObjectCluster) -> bool:
+        """Whether a cluster is in view and unoccluded in the current frame."""
+        p = self.params
+        pose = self.pose
+        pt = np.array([[cluster.position[0], cluster.position[1], cluster.height]])
+        cam = episode_to_camera(pt, pose, p.mapping.camera_height)
+        dist = -float(cam[0, 2])
+        if dist <= self.min_depth or dist > p.verify_range_m:
+            return False
+        u, v = project_to_pixels(cam, self.intrinsics)[0]
+        m = p.verify_margin_px
+        if not (m <= u < self.intrinsics.width - m and m <= v < self.intrinsics.height - m):
+            return False
+        depth = self._depth_m
+        seen = float(depth[int(v), int(u)])
+        return seen <= 0.0 or seen >= dist - cluster.extent - p.occlusion_tolerance_m

@@ -1,0 +1,240 @@
+"""The SER-Nav decision layer: evidence -> graph -> frontier scores -> commitment gate.
+
+:class:`SerNavDecisionLayer` holds the per-episode state of the relational graph (object
+clusters, context hypotheses, negative-evidence nodes) and answers the two questions the
+navigation loop asks every step: *which frontier next* (Eq. 9-10) and *commit to which
+object, if any* (Eq. 11). The formulas live in :mod:`.propagation` and :mod:`.evidence`;
+this class wires them and implements the ablations of the paper's Table 2.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable, Sequence
+from collections.abc import Set as AbstractSet
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field
+
+from sernav.config import StrictModel
+from sernav.policy.sernav.evidence import ObjectCluster, ObjectEvidenceMap, ObjectObservation
+from sernav.policy.sernav.nodes import HypothesisNode, NegativeEvidence
+from sernav.policy.sernav.propagation import (
+    EvidenceSources,
+    activation,
+    bias_conditioned_score,
+    commitment_gate,
+    inhibition,
+    normalized_path_cost,
+)
+
+FloatArray = NDArray[np.float64]
+Variant = Literal[
+    "full", "no_activation", "no_similar_inhibition", "no_failed_access", "no_multilabel"
+]
+RoleFn = Callable[[str], tuple[int, int, int]]
+
+
+class SerNavParams(StrictModel):
+    """Parameters of the decision layer. R and theta are the paper's; the rest are the
+    design choices the paper leaves open (docs/method.md explains each)."""
+
+    radius: float = Field(default=2.3, gt=0.0)  # R, propagation radius (m)
+    theta: float = Field(default=0.45, ge=0.0, le=1.0)  # commitment threshold
+    kappa: float = Field(default=1.5, gt=0.0)  # sigma(x) = 1 - exp(-x / kappa)
+    merge_radius: float = Field(default=0.5, gt=0.0)  # detection -> cluster association (m)
+    negative_strength: float = Field(default=1.0, gt=0.0)  # a_n of a new negative node
+    negative_decay_steps: float = Field(default=150.0, gt=0.0)  # tau of a_n's decay
+    negative_merge_radius: float = Field(default=1.0, gt=0.0)
+    negative_cancel_margin: float = Field(default=0.1, ge=0.0)
+    falsify_radius: float = Field(default=1.5, gt=0.0)  # hypothesis neighbourhood (m)
+    falsify_explored: float = Field(default=0.8, gt=0.0, le=1.0)
+    #: Target evidence h^c below this counts as "no target evidence" for falsification.
+    target_evidence_floor: float = Field(default=0.1, ge=0.0)
+
+
+@dataclass(frozen=True)
+class FrontierScores:
+    base: FloatArray
+    activation: FloatArray
+    inhibition: FloatArray
+    cost: FloatArray
+    score: FloatArray
+
+
+class SerNavDecisionLayer:
+    """Per-episode state and decisions of SER-Nav for one target."""
+
+    def __init__(
+        self,
+        params: SerNavParams,
+        role_of: RoleFn,
+        context_weight: Callable[[str], float],
+        variant: Variant = "full",
+    ) -> None:
+        self.params = params
+        self.variant = variant
+        self._role_of = role_of
+        self._context_weight = context_weight
+        self.objects = ObjectEvidenceMap(
+            merge_radius=params.merge_radius,
+            kappa=params.kappa,
+            multilabel=variant != "no_multilabel",
+        )
+        self.hypotheses: dict[int, HypothesisNode] = {}
+        self.negatives = NegativeEvidence(
+            initial_strength=params.negative_strength,
+            decay_steps=params.negative_decay_steps,
+            merge_radius=params.negative_merge_radius,
+            cancel_margin=params.negative_cancel_margin,
+        )
+        self.step = 0
+        self._cache: tuple[FloatArray, FloatArray, list[str | None]] | None = None
+
+    # --------------------------------------------------------------------- updates
+
+    def observe(
+        self,
+        observations: Sequence[ObjectObservation],
+        view_key: Hashable,
+        step: int,
+        visible: Callable[[ObjectCluster], bool],
+        explored_fraction: Callable[[tuple[float, float], float], float],
+    ) -> None:
+        """Fuse a view's detections and refresh hypotheses and negative evidence."""
+        self.step = step
+        self.objects.add_view(observations, view_key, step, visible)
+        self._cache = None
+        pos, h, labels = self.evidence()
+        # Context hypotheses: one per context cluster (c = 0, a = 1).
+        for i, cluster in enumerate(self.objects.clusters):
+            label = labels[i]
+            is_context = label is not None and h[i, 1] > 0 and h[i, 0] == 0
+            node = self.hypotheses.get(cluster.cluster_id)
+            if not is_context:
+                if node is not None:
+                    del self.hypotheses[cluster.cluster_id]
+                continue
+            assert label is not None
+            strength = self._context_weight(label) * float(h[i, 1])
+            if node is None:
+                node = HypothesisNode(cluster.cluster_id, cluster.position, strength)
+                self.hypotheses[cluster.cluster_id] = node
+            node.position = cluster.position
+            node.strength = strength
+        target_near = self._target_evidence_near_fn(pos, h)
+        for node in self.hypotheses.values():
+            if node.falsified:
+                continue
+            explored = explored_fraction(node.position, self.params.falsify_radius)
+            if (
+                explored >= self.params.falsify_explored
+                and target_near(node.position) < self.params.target_evidence_floor
+            ):
+                node.falsified = True
+        if self.variant != "no_failed_access":
+            self.negatives.cancel_with(target_near)
+
+    def record_failed_access(self, position: tuple[float, float], cause: str) -> None:
+        """A frontier reached / a candidate approached without a reliable target."""
+        if self.variant == "no_failed_access":
+            return
+        pos, h = self.evidence()[:2]
+        nearby = self._target_evidence_near_fn(pos, h)(position)
+        self.negatives.add(position, self.step, nearby, cause)
+
+    # ------------------------------------------------------------------- read-outs
+
+    def evidence(self) -> tuple[FloatArray, FloatArray, list[str | None]]:
+        """Cluster positions, h_o = [h^c, h^a, h^i] per cluster, dominant labels."""
+        if self._cache is None:
+            self._cache = self.objects.relational_evidence(self._role_of)
+        return self._cache
+
+    def _target_evidence_near_fn(
+        self, pos: FloatArray, h: FloatArray
+    ) -> Callable[[tuple[float, float]], float]:
+        radius = self.params.radius
+        commit = h[:, 0] if h.shape[0] else np.zeros(0)
+
+        def near(p: tuple[float, float]) -> float:
+            if commit.size == 0:
+                return 0.0
+            d = np.linalg.norm(pos - np.asarray(p), axis=1)
+            inside = d <= radius
+            return float(commit[inside].max()) if bool(inside.any()) else 0.0
+
+        return near
+
+    def sources(self) -> EvidenceSources:
+        pos, h, _ = self.evidence()
+        live = [n for n in self.hypotheses.values() if not n.falsified]
+        hyp_xy = np.array([n.position for n in live], dtype=np.float64).reshape(-1, 2)
+        hyp_a = np.array([n.strength for n in live], dtype=np.float64)
+        neg_xy, neg_a = self.negatives.arrays(self.step)
+        h_c = h[:, 0].copy() if h.shape[0] else np.zeros(0)
+        h_i = h[:, 2].copy() if h.shape[0] else np.zeros(0)
+        if self.variant == "no_activation":
+            h_c = np.zeros_like(h_c)
+            hyp_a = np.zeros_like(hyp_a)
+        if self.variant == "no_similar_inhibition":
+            h_i = np.zeros_like(h_i)
+        if self.variant == "no_failed_access":
+            neg_a = np.zeros_like(neg_a)
+        return EvidenceSources(
+            object_xy=pos.reshape(-1, 2),
+            h_commit=h_c,
+            h_inhibit=h_i,
+            hypothesis_xy=hyp_xy,
+            hypothesis_strength=hyp_a,
+            negative_xy=neg_xy,
+            negative_strength=neg_a,
+        )
+
+    def score_frontiers(
+        self, frontiers_xy: FloatArray, base: FloatArray, path_cost: FloatArray
+    ) -> FrontierScores:
+        """S~(f) for every frontier (Eq. 9)."""
+        f = np.asarray(frontiers_xy, dtype=np.float64).reshape(-1, 2)
+        src = self.sources()
+        a = activation(f, src, self.params.radius)
+        i = inhibition(f, src, self.params.radius)
+        c = normalized_path_cost(path_cost)
+        b = np.asarray(base, dtype=np.float64).reshape(-1)
+        return FrontierScores(
+            base=b, activation=a, inhibition=i, cost=c, score=bias_conditioned_score(b, a, i, c)
+        )
+
+    def commit_candidate(self, exclude: AbstractSet[int] = frozenset()) -> ObjectCluster | None:
+        """o* if the commitment gate is open (Eq. 11), else None.
+
+        ``exclude`` holds suspended clusters (failed verification or unreachable): they are
+        left out of the argmax until new evidence releases them (the agent decides when).
+        """
+        _, h, _ = self.evidence()
+        h_c = h[:, 0].copy() if h.shape[0] else np.zeros(0)
+        if exclude:
+            for i, cluster in enumerate(self.objects.clusters):
+                if cluster.cluster_id in exclude:
+                    h_c[i] = -1.0
+        idx = commitment_gate(h_c, self.params.theta)
+        return None if idx is None else self.objects.clusters[idx]
+
+    def commit_evidence(self, cluster: ObjectCluster) -> float:
+        """h^c of one cluster."""
+        _, h, _ = self.evidence()
+        for i, c in enumerate(self.objects.clusters):
+            if c.cluster_id == cluster.cluster_id:
+                return float(h[i, 0])
+        return 0.0
+
+    def field_at(self, points_xy: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Activation and inhibition at arbitrary points (for the fields picture)."""
+        src = self.sources()
+        r = self.params.radius
+        return activation(points_xy, src, r), inhibition(points_xy, src, r)
+
+
+__all__ = ["FrontierScores", "SerNavDecisionLayer", "SerNavParams"]

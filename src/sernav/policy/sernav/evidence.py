@@ -1,0 +1,227 @@
+"""Object-level evidence: multi-view, multi-label object clusters (paper Sec. 3.1).
+
+Each detection ``d = (p, s, l)`` (map position, confidence, label) joins the nearest object
+cluster within ``merge_radius`` or starts a new one. A cluster keeps, per label ``l``:
+
+- ``m_o(l)``: multi-view support, the number of distinct views (pose bins) in which ``l``
+  was detected on it;
+- ``r_o(l)``: reliability, the mean confidence of ``l`` over the views that saw the
+  cluster, where a view in which the cluster was visible but not detected at all (a failed
+  verification) counts as confidence 0.
+
+Then ``rho_o(l) = m_o(l) r_o(l)`` (Eq. 3), the dominant label ``l* = argmax rho`` (Eq. 4),
+the strength ``r_o = sigma(rho_o(l*))`` with ``sigma(x) = 1 - exp(-x / kappa)`` (Eq. 5) and
+the relational evidence ``h_o = r_o b_g(l*)`` (Eq. 6).
+
+With ``multilabel=False`` (ablation ``no_multilabel``) a cluster's label is fixed by its
+first detection and its strength comes from the latest detection alone: no accumulation
+and no competition.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Hashable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+RoleVector = tuple[int, int, int]
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ObjectObservation:
+    """One detection projected onto the map (episode frame, metres)."""
+
+    label: str
+    confidence: float
+    position: tuple[float, float]
+    #: Planar extent of the detection's points (radius around ``position``), metres.
+    extent: float = 0.0
+    #: Mean height of the detection's points above the floor (m).
+    height: float = 0.5
+
+
+def bounded_strength(rho: float, kappa: float) -> float:
+    """sigma(x) = 1 - exp(-x / kappa): monotone, 0 at 0, bounded by 1."""
+    return 1.0 - math.exp(-max(rho, 0.0) / kappa)
+
+
+@dataclass
+class LabelEvidence:
+    views: set[Hashable] = field(default_factory=set)
+    confidence_sum: float = 0.0
+    latest_confidence: float = 0.0
+
+
+@dataclass
+class ObjectCluster:
+    """State of one object hypothesis on the map."""
+
+    cluster_id: int
+    position: tuple[float, float]
+    extent: float
+    height: float = 0.5
+    labels: dict[str, LabelEvidence] = field(default_factory=dict)
+    first_label: str | None = None
+    weight: float = 0.0  # confidence mass behind ``position``
+    negative_views: set[Hashable] = field(default_factory=set)
+    last_seen_step: int = -1
+    last_detected_step: int = -1
+    #: Label of the most confident detection in the latest view that detected it.
+    last_label: str | None = None
+
+    def support(self, label: str) -> int:
+        ev = self.labels.get(label)
+        return 0 if ev is None else len(ev.views)
+
+    def reliability(self, label: str) -> float:
+        """r_o(l): mean confidence over the views that saw it (failed ones count as 0)."""
+        ev = self.labels.get(label)
+        if ev is None or not ev.views:
+            return 0.0
+        return ev.confidence_sum / (len(ev.views) + len(self.negative_views))
+
+    def label_reliability(self, label: str) -> float:
+        """rho_o(l) = m_o(l) r_o(l)."""
+        return self.support(label) * self.reliability(label)
+
+
+class ObjectEvidenceMap:
+    """All object clusters of an episode, with association and evidence read-out."""
+
+    def __init__(self, merge_radius: float, kappa: float, multilabel: bool = True) -> None:
+        self.merge_radius = merge_radius
+        self.kappa = kappa
+        self.multilabel = multilabel
+        self.clusters: list[ObjectCluster] = []
+        self._next_id = 0
+
+    def __len__(self) -> int:
+        return len(self.clusters)
+
+    # --------------------------------------------------------------------- updates
+
+    def add_view(
+        self,
+        observations: Sequence[ObjectObservation],
+        view_key: Hashable,
+        step: int,
+        visible: Callable[[ObjectCluster], bool],
+    ) -> list[int]:
+        """Fuse one view's detections; returns the cluster id of each observation (in the
+        order given).
+
+        ``visible(cluster)`` tells whether a cluster was in view and unoccluded; such a
+        cluster that got no detection in this view records a failed verification.
+        """
+        hit: set[int] = set()
+        assigned = [-1] * len(observations)
+        # Highest confidence first, so a strong detection claims its cluster first.
+        order = sorted(range(len(observations)), key=lambda k: -observations[k].confidence)
+        for k in order:
+            obs = observations[k]
+            cluster = self._associate(obs)
+            self._record(cluster, obs, view_key, step)
+            hit.add(cluster.cluster_id)
+            assigned[k] = cluster.cluster_id
+        for cluster in self.clusters:
+            if cluster.cluster_id in hit:
+                cluster.last_seen_step = step
+                continue
+            if visible(cluster):
+                cluster.last_seen_step = step
+                cluster.negative_views.add(view_key)
+        return assigned
+
+    def _associate(self, obs: ObjectObservation) -> ObjectCluster:
+        if self.clusters:
+            pos = np.array([c.position for c in self.clusters], dtype=np.float64)
+            ext = np.array([c.extent for c in self.clusters], dtype=np.float64)
+            d = np.linalg.norm(pos - np.asarray(obs.position), axis=1)
+            # Merge within the merge radius or when the planar extents overlap.
+            reach = np.maximum(self.merge_radius, ext + obs.extent)
+            best = int(np.argmin(d - reach))
+            if d[best] <= reach[best]:
+                return self.clusters[best]
+        cluster = ObjectCluster(
+            cluster_id=self._next_id, position=obs.position, extent=obs.extent, height=obs.height
+        )
+        self._next_id += 1
+        self.clusters.append(cluster)
+        return cluster
+
+    def _record(
+        self, cluster: ObjectCluster, obs: ObjectObservation, view_key: Hashable, step: int
+    ) -> None:
+        w = max(obs.confidence, 1e-6)
+        total = cluster.weight + w
+        cx = (cluster.position[0] * cluster.weight + obs.position[0] * w) / total
+        cy = (cluster.position[1] * cluster.weight + obs.position[1] * w) / total
+        cluster.position = (cx, cy)
+        cluster.height = (cluster.height * cluster.weight + obs.height * w) / total
+        cluster.weight = total
+        cluster.extent = max(cluster.extent, obs.extent)
+        if cluster.last_detected_step != step:  # observations arrive most confident first
+            cluster.last_label = obs.label
+        cluster.last_detected_step = step
+        if cluster.first_label is None:
+            cluster.first_label = obs.label
+        if not self.multilabel and obs.label != cluster.first_label:
+            return
+        ev = cluster.labels.setdefault(obs.label, LabelEvidence())
+        if view_key in ev.views:
+            # One vote per view: keep the higher confidence of repeated detections.
+            if obs.confidence > ev.latest_confidence:
+                ev.confidence_sum += obs.confidence - ev.latest_confidence
+                ev.latest_confidence = obs.confidence
+            return
+        ev.views.add(view_key)
+        ev.confidence_sum += obs.confidence
+        ev.latest_confidence = obs.confidence
+        # A detection in this view cancels a failed verification recorded for it.
+        cluster.negative_views.discard(view_key)
+
+    # -------------------------------------------------------------------- read-out
+
+    def dominant_label(self, cluster: ObjectCluster) -> tuple[str | None, float]:
+        """(l*, rho_o(l*)); with multilabel off, the first label and its latest confidence."""
+        if not self.multilabel:
+            ev = cluster.labels.get(cluster.first_label or "")
+            if ev is None:
+                return cluster.first_label, 0.0
+            return cluster.first_label, ev.latest_confidence
+        best: tuple[str | None, float] = (None, 0.0)
+        for label in sorted(cluster.labels):
+            rho = cluster.label_reliability(label)
+            if rho > best[1]:
+                best = (label, rho)
+        return best
+
+    def strength(self, cluster: ObjectCluster) -> float:
+        """r_o = sigma(rho_o(l*))."""
+        return bounded_strength(self.dominant_label(cluster)[1], self.kappa)
+
+    def relational_evidence(
+        self, role_of: Callable[[str], RoleVector]
+    ) -> tuple[FloatArray, FloatArray, list[str | None]]:
+        """Positions ``(O, 2)``, evidence ``h`` ``(O, 3)`` = r_o b_g(l*) and the labels l*."""
+        n = len(self.clusters)
+        pos = np.zeros((n, 2), dtype=np.float64)
+        h = np.zeros((n, 3), dtype=np.float64)
+        labels: list[str | None] = []
+        for i, cluster in enumerate(self.clusters):
+            label, rho = self.dominant_label(cluster)
+            pos[i] = cluster.position
+            labels.append(label)
+            if label is not None:
+                h[i] = bounded_strength(rho, self.kappa) * np.asarray(role_of(label), dtype=float)
+        return pos, h, labels
+
+    def get(self, cluster_id: int) -> ObjectCluster:
+        for c in self.clusters:
+            if c.cluster_id == cluster_id:
+                return c
+        raise KeyError(cluster_id)

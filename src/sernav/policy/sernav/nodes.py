@@ -1,0 +1,98 @@
+"""Context-hypothesis nodes and negative-evidence nodes of the relational graph.
+
+Context hypotheses (the paper's H_t = Psi_h(O_ctx), Supplementary A.4 not public; our
+choices, documented in docs/method.md): one node per context cluster, at its position, with
+strength ``a_q = w(l*) h^a_o`` (relation weight times the cluster's activation evidence).
+A hypothesis is *falsified* once the disc of radius ``falsify_radius`` around it is mostly
+explored (``explored_fraction >= falsify_explored``) without any target evidence within R;
+a falsified node stops activating.
+
+Negative-evidence nodes Y_t: created (or strengthened, when one lies within
+``merge_radius``) when a frontier is reached, or a committed candidate is approached,
+without a reliable target. Their strength decays exponentially with steps,
+``a_n(t) = a_n exp(-(t - t_n) / tau)``, and new consistent target evidence nearby (a
+target-role cluster within R whose h^c grew after the node was made) cancels them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class HypothesisNode:
+    cluster_id: int
+    position: tuple[float, float]
+    strength: float
+    falsified: bool = False
+
+
+@dataclass
+class NegativeNode:
+    position: tuple[float, float]
+    strength: float
+    created_step: int
+    #: The best target evidence h^c within R when the node was created or strengthened.
+    target_evidence_at_creation: float
+    cause: str = "frontier"
+
+
+@dataclass
+class NegativeEvidence:
+    """The set Y_t with creation, strengthening, decay and cancellation."""
+
+    initial_strength: float
+    decay_steps: float
+    merge_radius: float
+    cancel_margin: float
+    nodes: list[NegativeNode] = field(default_factory=list)
+
+    def add(
+        self, position: tuple[float, float], step: int, target_evidence_nearby: float, cause: str
+    ) -> NegativeNode:
+        p = np.asarray(position, dtype=np.float64)
+        for node in self.nodes:
+            if float(np.linalg.norm(np.asarray(node.position) - p)) <= self.merge_radius:
+                node.strength = self.strength_of(node, step) + self.initial_strength
+                node.created_step = step
+                node.target_evidence_at_creation = max(
+                    node.target_evidence_at_creation, target_evidence_nearby
+                )
+                return node
+        node = NegativeNode(
+            position=(float(p[0]), float(p[1])),
+            strength=self.initial_strength,
+            created_step=step,
+            target_evidence_at_creation=target_evidence_nearby,
+            cause=cause,
+        )
+        self.nodes.append(node)
+        return node
+
+    def strength_of(self, node: NegativeNode, step: int) -> float:
+        return node.strength * math.exp(-(step - node.created_step) / self.decay_steps)
+
+    def cancel_with(self, target_evidence_near: Callable[[tuple[float, float]], float]) -> int:
+        """Drop nodes overridden by new consistent target evidence; returns how many."""
+        before = len(self.nodes)
+        self.nodes = [
+            n
+            for n in self.nodes
+            if target_evidence_near(n.position)
+            <= n.target_evidence_at_creation + self.cancel_margin
+        ]
+        return before - len(self.nodes)
+
+    def arrays(self, step: int) -> tuple[FloatArray, FloatArray]:
+        if not self.nodes:
+            return np.zeros((0, 2)), np.zeros(0)
+        pos = np.array([n.position for n in self.nodes], dtype=np.float64)
+        strength = np.array([self.strength_of(n, step) for n in self.nodes], dtype=np.float64)
+        return pos, strength

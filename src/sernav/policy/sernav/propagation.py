@@ -1,0 +1,128 @@
+"""Relational activation-inhibition propagation and the bias-conditioned frontier score.
+
+Pure functions implementing the paper's equations (Sec. 3.2-3.3):
+
+- spatial kernel  kappa(p, q) = exp(-|p - q| / R) * [|p - q| <= R]                 (Eq. 6)
+- activation      A(f) = sum_o h^c_o kappa(f, o) + sum_q a_q kappa(f, q)            (Eq. 7)
+- inhibition      I(f) = sum_o h^i_o kappa(f, o) + sum_n a_n kappa(f, n)            (Eq. 8)
+- score           S~(f) = (S0(f) + A(f)) / (1 + I(f) + C(f))                       (Eq. 9)
+- selection       f* = argmax_f S~(f)                                               (Eq. 10)
+- gate            o* = argmax_o h^c_o,  commit iff h^c_{o*} >= theta                (Eq. 11)
+
+Sums run only over sources within R of a frontier: a KD-tree radius query
+(``scipy.spatial.cKDTree``) finds them, so the cost grows with the number of
+(frontier, source) pairs within R, not with |F| x |sources|.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+FloatArray = NDArray[np.float64]
+
+
+def spatial_kernel(distance: NDArray[np.floating], radius: float) -> FloatArray:
+    """kappa as a function of distance: exp(-d / R) inside the radius, 0 outside."""
+    d = np.asarray(distance, dtype=np.float64)
+    return np.where(d <= radius, np.exp(-d / radius), 0.0)
+
+
+def propagate(
+    targets_xy: NDArray[np.floating],
+    sources_xy: NDArray[np.floating],
+    weights: NDArray[np.floating],
+    radius: float,
+) -> FloatArray:
+    """``sum_s w_s kappa(t, s)`` for every target point ``t`` (radius-limited)."""
+    t = np.asarray(targets_xy, dtype=np.float64).reshape(-1, 2)
+    s = np.asarray(sources_xy, dtype=np.float64).reshape(-1, 2)
+    w = np.asarray(weights, dtype=np.float64).reshape(-1)
+    out = np.zeros(t.shape[0], dtype=np.float64)
+    keep = w != 0.0
+    if t.shape[0] == 0 or not bool(keep.any()):
+        return out
+    s, w = s[keep], w[keep]
+    pairs = cKDTree(t).sparse_distance_matrix(
+        cKDTree(s), max_distance=radius, output_type="ndarray"
+    )
+    if pairs.size == 0:
+        return out
+    ti = pairs["i"].astype(np.int64)
+    si = pairs["j"].astype(np.int64)
+    out += np.bincount(ti, weights=w[si] * spatial_kernel(pairs["v"], radius), minlength=t.shape[0])
+    return out
+
+
+@dataclass(frozen=True)
+class EvidenceSources:
+    """Positions and strengths of every node that propagates to frontiers."""
+
+    object_xy: FloatArray  # (O, 2) object clusters
+    h_commit: FloatArray  # (O,) h^c_o
+    h_inhibit: FloatArray  # (O,) h^i_o
+    hypothesis_xy: FloatArray  # (Q, 2) context hypothesis nodes
+    hypothesis_strength: FloatArray  # (Q,) a_q
+    negative_xy: FloatArray  # (N, 2) negative-evidence nodes
+    negative_strength: FloatArray  # (N,) a_n
+
+    @staticmethod
+    def empty() -> EvidenceSources:
+        z2 = np.zeros((0, 2), dtype=np.float64)
+        z = np.zeros(0, dtype=np.float64)
+        return EvidenceSources(z2, z, z, z2, z, z2, z)
+
+
+def activation(frontiers_xy: FloatArray, src: EvidenceSources, radius: float) -> FloatArray:
+    """A(f): direct target evidence plus context hypotheses (Eq. 7)."""
+    return propagate(frontiers_xy, src.object_xy, src.h_commit, radius) + propagate(
+        frontiers_xy, src.hypothesis_xy, src.hypothesis_strength, radius
+    )
+
+
+def inhibition(frontiers_xy: FloatArray, src: EvidenceSources, radius: float) -> FloatArray:
+    """I(f): similar distractors plus negative-evidence nodes (Eq. 8)."""
+    return propagate(frontiers_xy, src.object_xy, src.h_inhibit, radius) + propagate(
+        frontiers_xy, src.negative_xy, src.negative_strength, radius
+    )
+
+
+def normalized_path_cost(path_cost: NDArray[np.floating]) -> FloatArray:
+    """C(f) normalised over the current frontiers to [0, 1] (divided by the largest).
+
+    Unreachable frontiers (inf) get cost 1 plus the largest finite value's share, i.e. they
+    are ranked last among equal semantics but still comparable.
+    """
+    c = np.asarray(path_cost, dtype=np.float64).reshape(-1)
+    out = np.ones_like(c)
+    finite = np.isfinite(c)
+    if bool(finite.any()):
+        top = float(c[finite].max())
+        out[finite] = c[finite] / top if top > 0 else 0.0
+    return out
+
+
+def bias_conditioned_score(
+    base: NDArray[np.floating],
+    act: NDArray[np.floating],
+    inh: NDArray[np.floating],
+    cost: NDArray[np.floating],
+) -> FloatArray:
+    """S~(f) = (S0(f) + A(f)) / (1 + I(f) + C(f)) (Eq. 9)."""
+    b = np.asarray(base, dtype=np.float64)
+    a = np.asarray(act, dtype=np.float64)
+    i = np.asarray(inh, dtype=np.float64)
+    c = np.asarray(cost, dtype=np.float64)
+    return (b + a) / (1.0 + i + c)
+
+
+def commitment_gate(h_commit: NDArray[np.floating], theta: float) -> int | None:
+    """Index of o* = argmax h^c if h^c_{o*} >= theta, else None (Eq. 11)."""
+    h = np.asarray(h_commit, dtype=np.float64).reshape(-1)
+    if h.size == 0:
+        return None
+    best = int(np.argmax(h))
+    return best if h[best] >= theta else None
