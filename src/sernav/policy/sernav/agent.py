@@ -1,0 +1,237 @@
+"""The SER-Nav agent: the shared navigation loop driven by the SER-Nav decision layer.
+
+Per step (paper Sec. 3, Fig. 2):
+
+1. the detector is asked for the target, its synonyms, its context categories and its
+   visually similar distractors (the relation set's open vocabulary);
+2. detections join multi-view, multi-label object clusters; a cluster in view but not
+   detected records a failed verification (:mod:`.evidence`);
+3. context clusters become hypothesis nodes, failed accesses negative-evidence nodes
+   (:mod:`.nodes`);
+4. if the commitment gate is open (``h^c_{o*} >= theta``), approach ``o*``; the gate is
+   re-evaluated every step on the way, so the evidence is re-verified while approaching;
+   at the stop radius the agent stops only if the target was still detected on the cluster
+   in its latest close view; otherwise the failed verification becomes negative evidence and
+   exploration resumes;
+5. otherwise explore ``f* = argmax S~(f)`` (Eq. 9-10) with ``S0`` the value-map response.
+
+Design choices the paper leaves open are explained in ``docs/method.md``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field
+
+from sernav.config import StrictModel
+from sernav.geometry import CameraIntrinsics, GridSpec
+from sernav.mapping import Frontier
+from sernav.policy.base import Perception
+from sernav.policy.navigation import NavigationAgent, NavigationParams, StepContext
+from sernav.policy.sernav.decision import FrontierScores, SerNavDecisionLayer, SerNavParams, Variant
+from sernav.policy.sernav.evidence import ObjectCluster, ObjectObservation
+from sernav.policy.sernav.relations import RelationSet, TargetRelations
+
+FloatArray = NDArray[np.float64]
+
+
+class SerNavAgentParams(StrictModel):
+    """Agent-level settings around the decision layer (docs/method.md, "Approach")."""
+
+    decision: SerNavParams = SerNavParams()
+    #: A suspended candidate (failed verification or unreachable) becomes eligible again
+    #: when detected with a target label from within this margin (m) of the distance at
+    #: which it failed (see SerNavAgent._release_suspensions).
+    resume_margin_m: float = Field(default=0.5, ge=0.0)
+    #: Keep the previous frontier while its score is within this of the best (as VLFM).
+    hysteresis: float = Field(default=0.01, ge=0.0)
+    #: Frontier waypoints within this distance (m) count as the same frontier.
+    same_frontier_m: float = Field(default=0.5, gt=0.0)
+
+
+@dataclass
+class _Suspension:
+    step: int
+    distance: float
+
+
+def explored_fraction(
+    explored: NDArray[np.uint8], spec: GridSpec, center: tuple[float, float], radius: float
+) -> float:
+    """Fraction of the map cells within ``radius`` of ``center`` that are explored."""
+    r_cells = int(np.ceil(radius / spec.resolution))
+    c = spec.to_cell(np.asarray(center, dtype=np.float64))[0]
+    r0, r1 = max(int(c[0]) - r_cells, 0), min(int(c[0]) + r_cells + 1, spec.shape[0])
+    c0, c1 = max(int(c[1]) - r_cells, 0), min(int(c[1]) + r_cells + 1, spec.shape[1])
+    if r0 >= r1 or c0 >= c1:
+        return 0.0
+    rows = np.arange(r0, r1)[:, None] - int(c[0])
+    cols = np.arange(c0, c1)[None, :] - int(c[1])
+    disc = rows**2 + cols**2 <= r_cells**2
+    total = int(disc.sum())
+    if total == 0:
+        return 0.0
+    return float((explored[r0:r1, c0:c1][disc] > 0).sum()) / total
+
+
+class SerNavAgent(NavigationAgent):
+    """``--agent sernav``: activation-inhibition exploration with a commitment gate."""
+
+    name = "sernav"
+
+    def __init__(
+        self,
+        perception: Perception,
+        intrinsics: CameraIntrinsics,
+        params: NavigationParams,
+        sernav_params: SerNavAgentParams,
+        relations: RelationSet,
+        variant: Variant = "full",
+        min_depth: float = 0.5,
+        max_depth: float = 5.0,
+    ) -> None:
+        self.sernav_params = sernav_params
+        self.relations = relations
+        self.variant: Variant = variant
+        super().__init__(perception, intrinsics, params, min_depth, max_depth)
+
+    # ------------------------------------------------------------------ lifecycle
+
+    def on_reset(self, target: str) -> None:
+        self.target_relations: TargetRelations = self.relations.for_target(target)
+        tr = self.target_relations
+        self.layer = SerNavDecisionLayer(
+            self.sernav_params.decision, tr.role_vector, tr.context_weight, self.variant
+        )
+        # One set of clusters: the loop's point bookkeeping and the layer share it.
+        self.objects = self.layer.objects
+        self.suspended: dict[int, _Suspension] = {}
+        self.last_scores: FrontierScores | None = None
+        self.last_frontiers: list[Frontier] = []
+        self.previous_goal: FloatArray | None = None
+        self.failed_accesses = 0
+
+    def query_labels(self) -> Sequence[str]:
+        return self.target_relations.query_labels()
+
+    def uses_value_map(self) -> bool:
+        return True  # S0(f) is the value-map response at f
+
+    # -------------------------------------------------------------------- evidence
+
+    def observe(self, ctx: StepContext, observations: Sequence[ObjectObservation]) -> None:
+        explored = ctx.nav.obstacles.explored
+        spec = ctx.nav.spec
+
+        def fraction(center: tuple[float, float], radius: float) -> float:
+            return explored_fraction(explored, spec, center, radius)
+
+        self.layer.observe(observations, self.view_key(ctx.pose), ctx.step, self.visible, fraction)
+
+    # ------------------------------------------------------------------ commitment
+
+    def commit_target(self, ctx: StepContext) -> ObjectCluster | None:
+        self._release_suspensions()
+        candidate = self.layer.commit_candidate(exclude=set(self.suspended))
+        previous = self.committed
+        # The gate closed on the approached candidate: re-verification on the way lowered
+        # its evidence below theta. That is a failed verification (negative evidence).
+        if (
+            previous is not None
+            and (candidate is None or candidate.cluster_id != previous.cluster_id)
+            and previous.cluster_id not in self.suspended
+            and self.layer.commit_evidence(previous) < self.layer.params.theta
+        ):
+            self._fail(previous)
+        return candidate
+
+    def verify(self, ctx: StepContext, cluster: ObjectCluster) -> bool:
+        """At the stop radius: o* still passes the gate, and the latest view of it detected
+        it, with a target label (a look-alike resolved at close range fails here)."""
+        if self.layer.commit_evidence(cluster) < self.layer.params.theta:
+            return False
+        return cluster.last_detected_step >= cluster.last_seen_step and self._is_target_label(
+            cluster.last_label
+        )
+
+    def _is_target_label(self, label: str | None) -> bool:
+        return label is not None and self.target_relations.role_vector(label)[0] > 0
+
+    def on_failed_verification(self, ctx: StepContext, cluster: ObjectCluster) -> None:
+        self._fail(cluster)
+
+    def _fail(self, cluster: ObjectCluster) -> None:
+        distance = float(np.linalg.norm(np.asarray(cluster.position) - self.pose.xy))
+        self.suspended[cluster.cluster_id] = _Suspension(step=self.step, distance=distance)
+        self.failed_accesses += 1
+        self.layer.record_failed_access(cluster.position, "candidate")
+
+    def _release_suspensions(self) -> None:
+        """A suspended candidate is released by new consistent evidence: a detection with a
+        target label in this step, from no farther than where it failed (plus a margin).
+        Far-away re-detections of a look-alike never release it; a real target that was
+        missed once is released when seen again up close."""
+        margin = self.sernav_params.resume_margin_m
+        for cid in list(self.suspended):
+            s = self.suspended[cid]
+            cluster = self.objects.get(cid)
+            if cluster.last_detected_step != self.step or not self._is_target_label(
+                cluster.last_label
+            ):
+                continue
+            distance = float(np.linalg.norm(np.asarray(cluster.position) - self.pose.xy))
+            if distance <= s.distance + margin:
+                del self.suspended[cid]
+
+    # ----------------------------------------------------------------- exploration
+
+    def select_frontier(self, ctx: StepContext, frontiers: Sequence[Frontier]) -> int | None:
+        if not frontiers:
+            return None
+        waypoints = np.stack([np.asarray(f.waypoint, dtype=np.float64) for f in frontiers])
+        base = ctx.nav.frontier_values(frontiers)
+        cost = ctx.nav.path_costs(ctx.pose.xy, list(waypoints))
+        scores = self.layer.score_frontiers(waypoints, base, cost)
+        self.last_scores = scores
+        self.last_frontiers = list(frontiers)
+        best = int(np.argmax(scores.score))
+        if self.previous_goal is not None:
+            d = np.linalg.norm(waypoints - self.previous_goal, axis=1)
+            k = int(np.argmin(d))
+            if (
+                d[k] < self.sernav_params.same_frontier_m
+                and np.isfinite(cost[k])
+                and scores.score[k] + self.sernav_params.hysteresis > scores.score[best]
+            ):
+                best = k
+        self.previous_goal = waypoints[best]
+        return best
+
+    def on_frontier_reached(self, ctx: StepContext, frontier: Frontier) -> None:
+        # Reaching a frontier with the gate closed is a failed access (Y_t grows).
+        if self.layer.commit_candidate(exclude=set(self.suspended)) is None:
+            xy = (float(frontier.waypoint[0]), float(frontier.waypoint[1]))
+            self.layer.record_failed_access(xy, "frontier")
+        self.previous_goal = None
+
+    # ---------------------------------------------------------------------- debug
+
+    def extra_debug(self) -> dict[str, object]:
+        _, h, labels = self.layer.evidence()
+        best = float(h[:, 0].max()) if h.shape[0] else 0.0
+        return {
+            "variant": self.variant,
+            "best_commit_evidence": best,
+            "hypotheses": sum(not n.falsified for n in self.layer.hypotheses.values()),
+            "negative_nodes": len(self.layer.negatives.nodes),
+            "failed_accesses": self.failed_accesses,
+            "suspended": sorted(self.suspended),
+            "cluster_labels": [label for label in labels if label is not None],
+        }
+
+
+__all__ = ["SerNavAgent", "SerNavAgentParams", "explored_fraction"]

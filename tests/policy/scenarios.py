@@ -1,0 +1,141 @@
+"""Scenario harness: a hand-written house, one fixed episode, any agent, a full trace.
+
+A scenario is a house in the documented house format (docs/house-format.md), a start pose
+and a target. :func:`run_scenario` builds a one-house dataset from it with the public
+dataset code, replaces the sampled episodes by the fixed one and runs the agent through the
+same loop as the evaluation runner (agent-visible observations only), recording per step the
+agent's position in plan coordinates, its phase and committed cluster.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from sernav.experiments.config import EvalConfig, PerceptionConfig
+from sernav.experiments.perception_setup import PerceptionSetup
+from sernav.experiments.runner import agent_view
+from sernav.experiments.taxonomy import classify_outcome
+from sernav.geometry import yaw_to_quaternion
+from sernav.policy.config import AgentConfig
+from sernav.policy.navigation import NavigationAgent
+from sernav.policy.registry import SensorSpec, build_agent
+from sernav.sim.dataset import DatasetSource, ObjectNavDataset, build_split, parse_dataset_config
+from sernav.sim.env import ObjectNavEnv
+from sernav.sim.episodes import ObjectNavEpisode
+
+NOISE_DIR = Path(__file__).parent / "noise"
+
+
+@dataclass
+class StepRecord:
+    step: int
+    x: float
+    z: float
+    phase: str
+    committed: int | None
+
+
+@dataclass
+class ScenarioResult:
+    metrics: dict[str, float]
+    failure_reason: str
+    stop_reason: str | None
+    steps: list[StepRecord] = field(default_factory=list)
+    agent: Any = None
+
+    def first_step_where(self, predicate: Any) -> int | None:
+        for s in self.steps:
+            if predicate(s):
+                return s.step
+        return None
+
+
+def build_scenario_dataset(tmp: Path, house: dict[str, Any], vocabulary: str) -> ObjectNavDataset:
+    houses = tmp / "houses"
+    houses.mkdir(parents=True, exist_ok=True)
+    (houses / f"{house['id']}.yaml").write_text(yaml.safe_dump(house), encoding="utf-8")
+    config = parse_dataset_config(
+        {
+            "name": f"scenario-{house['id']}",
+            "vocabulary": vocabulary,
+            "success_distance": 0.2,
+            "house_files": [f"houses/{house['id']}.yaml"],
+            "episodes": {"min_geodesic": 1.0},
+            "splits": {"val": {"episodes_per_house": 30}},
+        },
+        "scenario",
+    )
+    split_file = build_split(DatasetSource(config, tmp), "val", tmp / "dataset")
+    return ObjectNavDataset.load(split_file)
+
+
+def run_scenario(
+    tmp: Path,
+    house: dict[str, Any],
+    start_xz: tuple[float, float],
+    start_yaw_deg: float,
+    target: str,
+    agent: AgentConfig,
+    noise: str = "oracle",
+    vocabulary: str = "hm3d",
+    max_steps: int = 500,
+) -> ScenarioResult:
+    """Run ``agent`` from the given start pose in ``house`` and trace every step."""
+    data = build_scenario_dataset(tmp, house, vocabulary)
+    template = data.episodes[0]
+    episode = ObjectNavEpisode(
+        episode_id="scenario",
+        scene_id=template.scene_id,
+        start_position=(start_xz[0], 0.0, start_xz[1]),
+        start_rotation=yaw_to_quaternion(math.radians(start_yaw_deg)),
+        object_category=target,
+    )
+    assert data.goals_for(episode), f"house {house['id']} has no goal of category {target}"
+    data = dataclasses.replace(data, episodes=(episode,))
+    cfg = EvalConfig(agent=agent, perception=PerceptionConfig(noise=noise))
+    env = ObjectNavEnv(data, config=cfg.env.model_copy(update={"max_episode_steps": max_steps}))
+    perception = PerceptionSetup(cfg.perception, cfg.seed)
+    sensors = SensorSpec(
+        intrinsics=cfg.env.intrinsics,
+        min_depth=cfg.env.min_depth,
+        max_depth=cfg.env.max_depth,
+        camera_height=cfg.env.camera_height,
+    )
+    try:
+        obs = env.reset(episode_index=0)
+        bot = build_agent(agent, perception.bundle, sensors, data.vocabulary)
+        assert isinstance(bot, NavigationAgent)
+        perception.publish(obs, env)
+        bot.reset(target)
+        trace: list[StepRecord] = []
+        trajectory: list[tuple[float, float, float]] = []
+        while not env.episode_over:
+            state = env.agent_state
+            trajectory.append((state.position[0], state.position[2], state.yaw))
+            action = bot.act(agent_view(obs))
+            committed = bot.committed.cluster_id if bot.committed is not None else None
+            trace.append(
+                StepRecord(
+                    env.elapsed_steps, state.position[0], state.position[2], bot.phase, committed
+                )
+            )
+            obs = env.step(action)
+            perception.publish(obs, env)
+        metrics = env.get_metrics()
+        debug = bot.debug_state()
+        record = {
+            "metrics": metrics,
+            "steps": env.elapsed_steps,
+            "object_category": target,
+            "error": None,
+        }
+        reason = classify_outcome(record, env, debug, trajectory)
+        return ScenarioResult(metrics, reason, debug.stop_reason, trace, bot)
+    finally:
+        env.close()
