@@ -1,0 +1,233 @@
+"""The ``sernav`` command line."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+
+from sernav.cli_relations import app as relations_app
+from sernav.errors import SernavError
+
+app = typer.Typer(
+    help="SER-Nav zero-shot object navigation and the embedded ObjectNav benchmark.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+dataset_app = typer.Typer(help="Build embedded ObjectNav datasets.", no_args_is_help=True)
+app.add_typer(dataset_app, name="dataset")
+app.add_typer(relations_app, name="relations")
+
+console = Console(stderr=True)
+
+
+def _fail(exc: SernavError) -> None:
+    console.print(f"[red]error:[/red] {exc}", highlight=False)
+    raise typer.Exit(code=2)
+
+
+def notice(message: str) -> None:
+    """One-line notices from the library (renderer selection ...)."""
+    console.print(f"[dim]{message}[/dim]", highlight=False)
+
+
+@dataset_app.command("build")
+def dataset_build(
+    dataset: Annotated[str, typer.Argument(help="Dataset name (hm3d-like, mp3d-like) or YAML.")],
+    split: Annotated[str, typer.Option(help="Split to build.")] = "val-mini",
+    out: Annotated[Path | None, typer.Option(help="Output folder (default: the cache).")] = None,
+    seed: Annotated[int | None, typer.Option(help="Override the dataset seed.")] = None,
+) -> None:
+    """Generate houses and episodes of one split (ObjectNav-v1 json.gz + house files)."""
+    from rich.progress import Progress
+
+    from sernav.sim.dataset import build_split, cached_split, load_dataset_config, with_seed
+    from sernav.sim.factory import default_cache_dir
+
+    try:
+        source = with_seed(load_dataset_config(dataset), seed)
+        with Progress(console=console, transient=True) as bar:
+            task = bar.add_task(f"building {source.config.name} {split}", total=None)
+
+            def progress(done: int, total: int) -> None:
+                bar.update(task, completed=done, total=total)
+
+            if out is None:
+                split_file = cached_split(source, split, default_cache_dir(), progress=progress)
+            else:
+                split_file = build_split(source, split, out, progress=progress)
+        from sernav.sim.dataset import ObjectNavDataset
+
+        data = ObjectNavDataset.load(split_file)
+        houses = len({e.scene_id for e in data.episodes})
+        console.print(
+            f"{source.config.name} {split}: {len(data.episodes)} episodes in {houses} houses "
+            f"-> {split_file}",
+            highlight=False,
+        )
+        print(split_file)
+    except SernavError as exc:
+        _fail(exc)
+
+
+@app.command("render")
+def render(
+    dataset: Annotated[str, typer.Option(help="Dataset name, dataset YAML or split json.gz.")] = (
+        "hm3d-like"
+    ),
+    split: Annotated[str, typer.Option(help="Split.")] = "val-mini",
+    episode: Annotated[int, typer.Option(help="Episode index in the split.")] = 0,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("out/render"),
+    seed: Annotated[int | None, typer.Option(help="Override the dataset seed.")] = None,
+) -> None:
+    """Write the start view (rgb, depth, semantic) and a top-down map of one episode."""
+    from sernav.sim import make_env
+    from sernav.sim.catalog import load_catalog
+    from sernav.viz.house_map import save_house_map
+    from sernav.viz.images import save_observation_images
+
+    try:
+        env = make_env(dataset, split, seed=seed, notify=notice)
+        obs = env.reset(episode_index=episode)
+        ep = env.current_episode
+        out.mkdir(parents=True, exist_ok=True)
+        save_observation_images(out, obs)
+        state = env.agent_state
+        save_house_map(
+            out / "topdown.png",
+            env.scene,
+            load_catalog(),
+            goals=env.goals,
+            start=(state.position[0], state.position[2], state.yaw),
+            title=f"{ep.episode_id}: find {ep.object_category} "
+            f"(geodesic {env.get_metrics()['distance_to_goal']:.1f} m)",
+        )
+        env.close()
+        console.print(f"wrote rgb.png depth.png semantic.png topdown.png to {out}", highlight=False)
+    except SernavError as exc:
+        _fail(exc)
+
+
+@app.command("eval")
+def eval_command(
+    dataset: Annotated[
+        str | None, typer.Option(help="Dataset name, dataset YAML or split json.gz.")
+    ] = None,
+    split: Annotated[str | None, typer.Option(help="Split (default val-mini).")] = None,
+    agent: Annotated[str | None, typer.Option(help="frontier | vlfm | apexnav | sernav.")] = None,
+    variant: Annotated[str | None, typer.Option(help="SER-Nav ablation variant.")] = None,
+    relations: Annotated[str | None, typer.Option(help="default | random:SEED | FILE.")] = None,
+    noise: Annotated[str | None, typer.Option(help="Noise profile name or YAML.")] = None,
+    noise_scale: Annotated[
+        float | None, typer.Option(help="Global noise scale (0 = oracle).")
+    ] = None,
+    episodes: Annotated[int | None, typer.Option(help="Only the first N episodes.")] = None,
+    workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
+    out: Annotated[Path | None, typer.Option(help="Results folder (resumes if present).")] = None,
+    config: Annotated[Path | None, typer.Option(help="Evaluation config YAML.")] = None,
+    dataset_seed: Annotated[
+        int | None, typer.Option(help="Build the dataset with this seed.")
+    ] = None,
+    seed: Annotated[int | None, typer.Option(help="Run seed (perception noise).")] = None,
+    save_viz: Annotated[bool, typer.Option("--save-viz", help="Top-down PNG per episode.")] = False,
+    video: Annotated[bool, typer.Option("--video", help="Also an episode GIF/MP4.")] = False,
+) -> None:
+    """Evaluate an agent on the embedded benchmark; prints SR / SPL / SoftSPL."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+    from rich.table import Table
+
+    from sernav.experiments.config import EvalConfig, load_eval_config
+    from sernav.experiments.runner import evaluate
+    from sernav.experiments.summary import format_table
+
+    try:
+        base = load_eval_config(config) if config is not None else EvalConfig()
+        cfg = apply_overrides(
+            base,
+            {
+                "dataset": dataset,
+                "split": split,
+                "episodes": episodes,
+                "workers": workers,
+                "dataset_seed": dataset_seed,
+                "seed": seed,
+                "save_viz": save_viz or None,
+                "video": video or None,
+                "agent.name": agent,
+                "agent.variant": variant,
+                "agent.relations": relations,
+                "perception.noise": noise,
+                "perception.noise_scale": noise_scale,
+            },
+        )
+        if cfg.video and not cfg.save_viz:
+            cfg = cfg.model_copy(update={"save_viz": True})
+        out_dir = out or default_out_dir(cfg)
+        with Progress(
+            "[progress.description]{task.description}",
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=console,
+            transient=True,
+        ) as bar:
+            build = bar.add_task("dataset", total=None, visible=False)
+            run = bar.add_task(f"{cfg.agent.name} on {cfg.dataset} {cfg.split}", total=None)
+
+            def on_build(done: int, total: int) -> None:
+                bar.update(
+                    build, completed=done, total=total, visible=True, description="building dataset"
+                )
+
+            def on_episode(done: int, total: int) -> None:
+                bar.update(run, completed=done, total=total)
+
+            result = evaluate(
+                cfg, out_dir, progress=on_episode, notify=notice, dataset_progress=on_build
+            )
+        table = Table(
+            title=f"{cfg.agent.name} | {cfg.dataset} {cfg.split} | noise {cfg.perception.noise}"
+            f" x{cfg.perception.noise_scale:g}"
+        )
+        table.add_column("metric")
+        table.add_column("value", justify="right")
+        for name, value in format_table(result.summary):
+            table.add_row(name, value)
+        Console().print(table)
+        console.print(f"results: {out_dir}/summary.json, {out_dir}/episodes.jsonl", highlight=False)
+    except SernavError as exc:
+        _fail(exc)
+
+
+def apply_overrides(cfg: Any, overrides: dict[str, Any]) -> Any:
+    """Copy of a config model with dotted-path overrides (``None`` values are skipped),
+    validated again so a bad value gets the usual one-line error."""
+    from sernav.config import validate_model
+
+    data = cfg.model_dump(mode="json")
+    for path, value in overrides.items():
+        if value is None:
+            continue
+        node = data
+        *parents, leaf = path.split(".")
+        for p in parents:
+            node = node[p]
+        node[leaf] = str(value) if isinstance(value, Path) else value
+    return validate_model(type(cfg), data, "command line")
+
+
+def default_out_dir(cfg: Any) -> Path:
+    agent = (
+        cfg.agent.name if cfg.agent.variant == "full" else f"{cfg.agent.name}-{cfg.agent.variant}"
+    )
+    noise = Path(cfg.perception.noise).stem.replace("+", "_")
+    return Path("out") / f"{Path(cfg.dataset).stem}-{cfg.split}-{agent}-{noise}"
+
+
+def main() -> None:  # pragma: no cover - entry point for python -m sernav
+    app(prog_name="sernav")
+    sys.exit(0)

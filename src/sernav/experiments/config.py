@@ -1,0 +1,44 @@
+"""Typed configuration of an evaluation run (``sernav eval``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import Field
+
+from sernav.config import StrictModel, load_yaml_model
+from sernav.policy.config import AgentConfig
+from sernav.sim.env import EnvConfig
+
+
+class PerceptionConfig(StrictModel):
+    """Simulated perception: a noise profile (name or YAML) and a global noise scale."""
+
+    noise: str = "gdino"
+    noise_scale: float = Field(default=1.0, ge=0.0)
+
+
+class EvalConfig(StrictModel):
+    dataset: str = "hm3d-like"
+    split: str = "val-mini"
+    dataset_seed: int | None = None
+    #: Evaluate only the first N episodes of the split (None: all).
+    episodes: int | None = Field(default=None, ge=1)
+    workers: int = Field(default=1, ge=1)
+    #: Seed of everything random in a run (perception noise); episodes are seeded from it
+    #: and their id, so results do not depend on the number of workers.
+    seed: int = 0
+    agent: AgentConfig = AgentConfig()
+    perception: PerceptionConfig = PerceptionConfig()
+    env: EnvConfig = EnvConfig()
+    save_viz: bool = False
+    video: bool = False
+
+    def run_identity(self) -> dict[str, object]:
+        """The fields that define results: a resumed run must match them exactly."""
+        data = self.model_dump(mode="json", exclude={"workers", "episodes", "save_viz", "video"})
+        return data
+
+
+def load_eval_config(path: Path) -> EvalConfig:
+    return load_yaml_model(EvalConfig, path)

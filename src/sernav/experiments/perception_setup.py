@@ -1,0 +1,41 @@
+"""Builds the perception an agent is handed, and feeds simulated perception its frames."""
+
+from __future__ import annotations
+
+from sernav.experiments.config import PerceptionConfig
+from sernav.perception.profiles import load_noise_profile
+from sernav.perception.simulated.factory import make_simulated_perception
+from sernav.perception.simulated.feed import GroundTruthFeed, SimulatorFrame
+from sernav.policy.base import Perception
+from sernav.sim.env import ObjectNavEnv
+from sernav.types import Observations
+
+
+class PerceptionSetup:
+    """Perception of one worker process: built once, fed a frame after every env step.
+
+    With simulated perception the detector and the ITM proxy read the simulator's instance
+    ids through a :class:`GroundTruthFeed` that only the runner publishes to. Their noise is
+    seeded from ``(seed, episode, step)``, so it does not depend on the order of episodes.
+    """
+
+    def __init__(self, config: PerceptionConfig, seed: int) -> None:
+        self.config = config
+        self.feed = GroundTruthFeed()
+        profile = load_noise_profile(config.noise, config.noise_scale)
+        detector, semantic = make_simulated_perception(profile, self.feed, seed)
+        self.simulated = True
+        self.bundle = Perception(detector=detector, semantic=semantic)
+
+    def publish(self, observations: Observations, env: ObjectNavEnv) -> None:
+        if not self.simulated:
+            return
+        ep = env.current_episode
+        self.feed.publish(
+            SimulatorFrame.from_observations(
+                observations,
+                env.instance_table,
+                episode_key=f"{ep.scene_id}:{ep.episode_id}",
+                step=env.elapsed_steps,
+            )
+        )

@@ -1,0 +1,90 @@
+"""Failure taxonomy: why an episode ended the way it did (uses simulator ground truth).
+
+Outcomes: ``success``; ``stopped_at_lookalike`` (STOP next to an object of another
+category, the classic open-vocabulary false positive); ``stopped_elsewhere``;
+``no_frontier`` (the agent stopped because nothing was left to explore); ``stuck`` (the
+step budget ran out while the agent had not moved for its last 50 steps);
+``timeout_approaching`` (out of steps while committed to a candidate);
+``timeout_exploring``; ``error``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from sernav.geometry import episode_to_plan, quaternion_to_yaw
+from sernav.policy.base import DebugState
+from sernav.sim.env import ObjectNavEnv
+from sernav.sim.episodes import distance_to_footprint
+
+OUTCOMES = (
+    "success",
+    "stopped_at_lookalike",
+    "stopped_elsewhere",
+    "no_frontier",
+    "stuck",
+    "timeout_approaching",
+    "timeout_exploring",
+    "error",
+)
+
+#: An object counts as "where the agent stopped" within this plan distance of its box.
+NEAR_OBJECT_M = 1.0
+#: Trailing steps without motion that make a timeout a "stuck" one.
+STUCK_STEPS = 50
+
+
+def classify_outcome(
+    record: dict[str, Any],
+    env: ObjectNavEnv,
+    debug: DebugState,
+    trajectory: Sequence[tuple[float, float, float]] = (),
+) -> str:
+    metrics = record.get("metrics") or {}
+    if record.get("error"):
+        return "error"
+    if metrics.get("success"):
+        return "success"
+    steps = int(record.get("steps") or 0)
+    timed_out = steps >= env.config.max_episode_steps and debug.stop_reason is None
+    if not timed_out:
+        if debug.stop_reason == "no_frontier":
+            return "no_frontier"
+        category = _stopped_next_to(env, debug)
+        if category is not None and category != record.get("object_category"):
+            return "stopped_at_lookalike"
+        return "stopped_elsewhere"
+    if _not_moving(trajectory):
+        return "stuck"
+    return "timeout_approaching" if debug.phase == "approach" else "timeout_exploring"
+
+
+def _stopped_next_to(env: ObjectNavEnv, debug: DebugState) -> str | None:
+    """Category of the object the agent committed to (or stopped beside), if any."""
+    ep = env.current_episode
+    start_xz = (ep.start_position[0], ep.start_position[2])
+    start_yaw = quaternion_to_yaw(ep.start_rotation)
+    commit = debug.extras.get("commit_point")
+    if commit is not None:
+        px, pz = episode_to_plan((float(commit[0]), float(commit[1])), start_xz, start_yaw)
+    else:
+        px, pz = env.agent_state.position[0], env.agent_state.position[2]
+    best: tuple[float, str] | None = None
+    here = np.array([[px, pz]])
+    for obj in env.scene.house.objects:
+        d = float(distance_to_footprint(here, obj)[0][0])
+        if d <= NEAR_OBJECT_M and (best is None or d < best[0]):
+            best = (d, obj.category)
+    return None if best is None else best[1]
+
+
+def _not_moving(trajectory: Sequence[tuple[float, float, float]]) -> bool:
+    if len(trajectory) <= STUCK_STEPS:
+        return False
+    tail = trajectory[-STUCK_STEPS:]
+    x0, z0, _ = tail[0]
+    return all(math.hypot(x - x0, z - z0) < 1e-6 for x, z, _ in tail)
