@@ -127,18 +127,28 @@ def _within(measured: float, expected: float, n: int, sigmas: float = 4.5) -> bo
     return abs(measured - expected) <= sigmas * math.sqrt(expected * (1 - expected) / n) + 1e-9
 
 
+@pytest.mark.parametrize("name", ["gdino", "yolo+gdino"])
 @pytest.mark.parametrize("depth_m", [4.5, 0.8])
-def test_measured_confusion_rates_match_the_profile(depth_m):
-    profile = load_noise_profile("gdino", 1.0)
+def test_measured_confusion_rates_match_the_profile(name, depth_m):
+    profile = load_noise_profile(name, 1.0)
     row = profile.confusion.table["armchair"]
     cfg = profile.confusion
     g = cfg.close_factor + (1 - cfg.close_factor) * min(
         1.0, max(0.0, (depth_m - cfg.near_m) / (cfg.far_m - cfg.near_m))
     )
-    labels, n = _rates("gdino", depth_m, episodes=40)
+    # Label probabilities, each weighted by the detection probability of the detector that
+    # produces that label (in yolo+gdino "sofa" and "chair" are YOLO's, "armchair" GDINO's).
+    chance = {k: row[k] * g for k in ("sofa", "chair")}
+    chance["armchair"] = 1.0 - sum(chance.values())
+    seen = {
+        k: c * detection_probability(profile.detection_for(k), depth_m, 70 * 70, 100, 1.0)
+        for k, c in chance.items()
+    }
+    labels, n = _rates(name, depth_m, episodes=40)
     assert n > 500
     for look_alike in ("sofa", "chair"):
-        assert _within(labels.get(look_alike, 0) / n, row[look_alike] * g, n), (labels, n)
+        expected = seen[look_alike] / sum(seen.values())
+        assert _within(labels.get(look_alike, 0) / n, expected, n), (labels, n, expected)
 
 
 def test_confusion_is_less_at_close_range():
