@@ -1,0 +1,101 @@
+"""Box detectors + a segmenter as a sernav :class:`~sernav.perception.base.Detector`, and
+the paper's combined pipeline.
+
+``PaperBoxes`` routes each queried label: labels that are classes of the closed-set YOLO
+model go to YOLO (cleaner on COCO classes), the rest to the open-vocabulary model; both
+box sets are merged, then segmented together.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sernav.perception.base import (
+    Detection,
+    check_depth_metres,
+    check_rgb,
+    unique_labels,
+)
+from sernav.perception.models.boxes import BoxSet
+from sernav.perception.models.segmenters import Segmenter
+
+
+class BoxDetector(Protocol):
+    def detect_boxes(self, rgb: NDArray[np.uint8], labels: tuple[str, ...]) -> BoxSet: ...
+
+
+class ClosedSetDetector(BoxDetector, Protocol):
+    def answers(self, labels: Sequence[str]) -> tuple[str, ...]: ...
+
+
+class ModelDetector:
+    """``detect(rgb, depth, labels)`` from a box detector and a segmenter."""
+
+    def __init__(self, boxes: BoxDetector, segmenter: Segmenter) -> None:
+        self.boxes = boxes
+        self.segmenter = segmenter
+
+    def detect(
+        self,
+        rgb: NDArray[np.uint8],
+        depth: NDArray[np.floating],
+        labels: Sequence[str],
+    ) -> list[Detection]:
+        shape = check_rgb(rgb)
+        check_depth_metres(depth, shape)
+        if rgb.dtype != np.uint8:
+            raise ValueError(f"rgb image must be uint8, got {rgb.dtype}")
+        queried = unique_labels(labels)
+        if not queried:
+            return []
+        found = self.boxes.detect_boxes(np.ascontiguousarray(rgb), queried)
+        masks = self.segmenter.masks(rgb, found.boxes)
+        return [
+            Detection(
+                label,
+                float(np.clip(score, 0.0, 1.0)),
+                (float(b[0]), float(b[1]), float(b[2]), float(b[3])),
+                mask,
+            )
+            for label, score, b, mask in zip(
+                found.labels, found.scores, found.boxes, masks, strict=True
+            )
+        ]
+
+
+class PaperBoxes:
+    """YOLO for the labels it knows (COCO classes), the open-vocabulary model for the rest."""
+
+    def __init__(self, closed: ClosedSetDetector, open_vocabulary: BoxDetector) -> None:
+        self.closed = closed
+        self.open_vocabulary = open_vocabulary
+
+    def route(self, labels: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """``(closed-set labels, open-vocabulary labels)`` of a query."""
+        closed = self.closed.answers(labels)
+        rest = tuple(label for label in labels if label not in closed)
+        return closed, rest
+
+    def detect_boxes(self, rgb: NDArray[np.uint8], labels: tuple[str, ...]) -> BoxSet:
+        closed, rest = self.route(labels)
+        parts = []
+        if closed:
+            parts.append(self.closed.detect_boxes(rgb, closed))
+        if rest:
+            parts.append(self.open_vocabulary.detect_boxes(rgb, rest))
+        return BoxSet.concat(parts)
+
+
+class ConstantSemantic:
+    """No image-text model: every view scores ``value`` (value maps stay flat)."""
+
+    def __init__(self, value: float = 0.0) -> None:
+        self.value = value
+
+    def score(self, rgb: NDArray[np.uint8], target: str) -> float:
+        check_rgb(rgb)
+        return self.value
