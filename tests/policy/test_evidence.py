@@ -1,0 +1,212 @@
+"""Object-level evidence (Eq. 3-6), graph nodes and the decision layer, hand-computed."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from sernav.policy.sernav.decision import SerNavDecisionLayer, SerNavParams
+from sernav.policy.sernav.evidence import (
+    ObjectCluster,
+    ObjectEvidenceMap,
+    ObjectObservation,
+    bounded_strength,
+)
+from sernav.policy.sernav.nodes import NegativeEvidence
+
+KAPPA = 1.5
+ROLES = {"sofa": (1, 1, 0), "coffee_table": (0, 1, 0), "armchair": (0, 0, 1)}
+
+
+def role_of(label: str) -> tuple[int, int, int]:
+    return ROLES.get(label, (0, 0, 0))
+
+
+def never_visible(_: ObjectCluster) -> bool:
+    return False
+
+
+def always_visible(_: ObjectCluster) -> bool:
+    return True
+
+
+def obs(label: str, conf: float, x: float = 1.0, y: float = 0.0) -> ObjectObservation:
+    return ObjectObservation(label=label, confidence=conf, position=(x, y), extent=0.2)
+
+
+def test_multi_view_support_and_reliability() -> None:
+    m = ObjectEvidenceMap(merge_radius=0.5, kappa=KAPPA)
+    m.add_view([obs("sofa", 0.6)], view_key=(0, 0), step=0, visible=never_visible)
+    m.add_view([obs("sofa", 0.8, 1.1)], view_key=(0, 0), step=1, visible=never_visible)
+    m.add_view([obs("sofa", 0.5, 0.9)], view_key=(1, 0), step=2, visible=never_visible)
+    assert len(m) == 1
+    c = m.clusters[0]
+    # Same view twice keeps the higher confidence: views {(0,0): 0.8, (1,0): 0.5}.
+    assert c.support("sofa") == 2
+    assert c.reliability("sofa") == pytest.approx((0.8 + 0.5) / 2)
+    assert c.label_reliability("sofa") == pytest.approx(1.3)  # rho = m r
+    assert m.strength(c) == pytest.approx(1 - math.exp(-1.3 / KAPPA))
+
+
+def test_failed_verification_lowers_reliability_and_detection_cancels_it() -> None:
+    m = ObjectEvidenceMap(merge_radius=0.5, kappa=KAPPA)
+    m.add_view([obs("sofa", 0.6)], (0, 0), 0, never_visible)
+    m.add_view([], (1, 0), 1, always_visible)  # in view, not detected
+    c = m.clusters[0]
+    assert c.reliability("sofa") == pytest.approx(0.6 / 2)
+    assert c.label_reliability("sofa") == pytest.approx(0.3)
+    m.add_view([obs("sofa", 0.7)], (1, 0), 2, never_visible)  # detected from that view now
+    assert c.negative_views == set()
+    assert c.label_reliability("sofa") == pytest.approx(0.6 + 0.7)
+
+
+def test_multilabel_competition_picks_the_larger_rho() -> None:
+    m = ObjectEvidenceMap(merge_radius=0.5, kappa=KAPPA)
+    for k in range(2):
+        m.add_view([obs("sofa", 0.6)], (k, 0), k, never_visible)
+    for k in range(2, 5):
+        m.add_view([obs("armchair", 0.7)], (k, 0), k, never_visible)
+    c = m.clusters[0]
+    label, rho = m.dominant_label(c)
+    assert label == "armchair" and rho == pytest.approx(2.1)
+    _pos, h, labels = m.relational_evidence(role_of)
+    # h_o = sigma(rho*) b_g(l*) = sigma(2.1) [0, 0, 1]: the sofa evidence no longer commits.
+    np.testing.assert_allclose(h[0], [0.0, 0.0, 1 - math.exp(-2.1 / KAPPA)])
+    assert labels == ["armchair"]
+    assert c.last_label == "armchair"
+
+
+def test_no_multilabel_fixes_the_first_label_and_uses_the_latest_confidence() -> None:
+    m = ObjectEvidenceMap(merge_radius=0.5, kappa=KAPPA, multilabel=False)
+    m.add_view([obs("sofa", 0.6)], (0, 0), 0, never_visible)
+    for k in range(1, 4):
+        m.add_view([obs("armchair", 0.9)], (k, 0), k, never_visible)
+    m.add_view([obs("sofa", 0.4)], (5, 0), 5, never_visible)
+    label, rho = m.dominant_label(m.clusters[0])
+    assert label == "sofa" and rho == pytest.approx(0.4)
+
+
+def test_association_by_radius_and_extent() -> None:
+    m = ObjectEvidenceMap(merge_radius=0.5, kappa=KAPPA)
+    ids = m.add_view([obs("sofa", 0.6, 0.0), obs("sofa", 0.5, 3.0)], (0, 0), 0, never_visible)
+    assert len(m) == 2 and ids[0] != ids[1]
+    ids2 = m.add_view([obs("sofa", 0.6, 0.3)], (1, 0), 1, never_visible)
+    assert ids2 == [ids[0]]
+
+
+@given(st.floats(0, 50), st.floats(0, 50))
+def test_bounded_strength_is_monotone_and_bounded(a: float, b: float) -> None:
+    lo, hi = sorted((a, b))
+    assert 0.0 <= bounded_strength(lo, KAPPA) <= bounded_strength(hi, KAPPA) <= 1.0
+    assert bounded_strength(0.0, KAPPA) == 0.0
+
+
+def test_negative_evidence_decay_merge_and_cancel() -> None:
+    neg = NegativeEvidence(
+        initial_strength=1.0, decay_steps=100.0, merge_radius=1.0, cancel_margin=0.1
+    )
+    n = neg.add((0.0, 0.0), step=0, target_evidence_nearby=0.2, cause="frontier")
+    assert neg.strength_of(n, 100) == pytest.approx(math.exp(-1.0))
+    # A second failure within the merge radius strengthens the same node.
+    neg.add((0.5, 0.0), step=100, target_evidence_nearby=0.1, cause="candidate")
+    assert len(neg.nodes) == 1
+    assert neg.nodes[0].strength == pytest.approx(math.exp(-1.0) + 1.0)
+    assert neg.nodes[0].target_evidence_at_creation == pytest.approx(0.2)
+    # Target evidence within margin of what was there keeps it; clearly more cancels it.
+    assert neg.cancel_with(lambda p: 0.25) == 0
+    assert neg.cancel_with(lambda p: 0.35) == 1
+    assert neg.nodes == []
+
+
+def _layer(variant: str = "full") -> SerNavDecisionLayer:
+    weights = {"coffee_table": 0.8}
+    return SerNavDecisionLayer(
+        SerNavParams(),
+        role_of,
+        lambda label: weights.get(label, 0.0),
+        variant,  # type: ignore[arg-type]
+    )
+
+
+def _explored(value: float):  # type: ignore[no-untyped-def]
+    return lambda center, radius: value
+
+
+def test_context_cluster_becomes_a_hypothesis_and_activates() -> None:
+    layer = _layer()
+    layer.observe([obs("coffee_table", 0.9, 2.0, 0.0)], (0, 0), 0, never_visible, _explored(0.0))
+    h_a = 1 - math.exp(-0.9 / KAPPA)
+    [node] = layer.hypotheses.values()
+    assert node.strength == pytest.approx(0.8 * h_a)
+    s = layer.score_frontiers(
+        np.array([[0.0, 0.0], [10.0, 0.0]]), np.zeros(2), np.array([1.0, 1.0])
+    )
+    assert s.activation[0] == pytest.approx(0.8 * h_a * math.exp(-2.0 / 2.3))
+    assert s.activation[1] == 0.0
+    assert int(np.argmax(s.score)) == 0
+
+
+def test_hypothesis_falsified_when_its_neighbourhood_is_explored_without_target() -> None:
+    layer = _layer()
+    layer.observe([obs("coffee_table", 0.9, 2.0, 0.0)], (0, 0), 0, never_visible, _explored(0.9))
+    [node] = layer.hypotheses.values()
+    assert node.falsified
+    s = layer.score_frontiers(np.array([[0.0, 0.0]]), np.zeros(1), np.zeros(1))
+    assert s.activation[0] == 0.0
+
+
+def test_distractor_inhibits_and_gate_ignores_it() -> None:
+    layer = _layer()
+    for k in range(3):
+        layer.observe([obs("armchair", 0.9, 1.0, 0.0)], (k, 0), k, never_visible, _explored(0.0))
+    s = layer.score_frontiers(np.array([[0.0, 0.0]]), np.array([0.3]), np.array([0.0]))
+    h_i = 1 - math.exp(-2.7 / KAPPA)
+    assert s.inhibition[0] == pytest.approx(h_i * math.exp(-1.0 / 2.3))
+    assert s.score[0] == pytest.approx(0.3 / (1 + s.inhibition[0]))
+    assert layer.commit_candidate() is None
+
+
+def test_gate_opens_at_theta_and_respects_exclusions() -> None:
+    layer = _layer()
+    # One view at 0.6: h^c = sigma(0.6) = 0.33 < 0.45; a second view: sigma(1.2) = 0.55.
+    layer.observe([obs("sofa", 0.6)], (0, 0), 0, never_visible, _explored(0.0))
+    assert layer.commit_candidate() is None
+    layer.observe([obs("sofa", 0.6)], (1, 0), 1, never_visible, _explored(0.0))
+    cand = layer.commit_candidate()
+    assert cand is not None
+    assert layer.commit_evidence(cand) == pytest.approx(1 - math.exp(-1.2 / KAPPA))
+    assert layer.commit_candidate(exclude={cand.cluster_id}) is None
+
+
+@pytest.mark.parametrize(
+    ("variant", "zeroed"),
+    [("no_activation", "activation"), ("no_similar_inhibition", "inhibition")],
+)
+def test_ablations_zero_their_terms(variant: str, zeroed: str) -> None:
+    layer = _layer(variant)
+    for k in range(2):
+        layer.observe(
+            [obs("sofa", 0.8, 1.0, 0.0), obs("armchair", 0.8, -1.0, 0.0)],
+            (k, 0),
+            k,
+            never_visible,
+            _explored(0.0),
+        )
+    s = layer.score_frontiers(np.array([[0.0, 0.0]]), np.zeros(1), np.zeros(1))
+    assert getattr(s, zeroed)[0] == 0.0
+    other = "inhibition" if zeroed == "activation" else "activation"
+    assert getattr(s, other)[0] > 0.0
+
+
+def test_no_failed_access_records_no_negative_nodes() -> None:
+    full, ablated = _layer(), _layer("no_failed_access")
+    for layer in (full, ablated):
+        layer.record_failed_access((1.0, 0.0), "frontier")
+    assert len(full.negatives.nodes) == 1
+    assert ablated.negatives.nodes == []
+    s = full.score_frontiers(np.array([[0.0, 0.0]]), np.array([0.5]), np.zeros(1))
+    assert s.inhibition[0] == pytest.approx(math.exp(-1.0 / 2.3))
