@@ -13,7 +13,8 @@ FloatArray = NDArray[np.float64]
 @dataclass(frozen=True)
 class Path:
     """Polyline ``points`` ``(N, 2)`` (m, episode frame) from the start (first point, the
-    exact start position) to the goal (last point, a free cell centre). ``cost`` is the
+    exact start position; when that lies in a blocked cell the second point is the free
+    cell it was snapped to) to the goal (last point, a free cell centre). ``cost`` is the
     planner's weighted length (m; unknown cells weighted by the planner's unknown cost);
     ``expanded`` the number of A* nodes it took."""
 
