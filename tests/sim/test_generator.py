@@ -287,6 +287,7 @@ def _blocked_kitchen(door: bool = True) -> House:
                 {"id": 3, "category": "plant", "position": [6.4, 2.5], "elevation": 1.8,
                  "size": [0.2, 0.3, 0.2], "support": 2},
                 {"id": 4, "category": "sofa", "position": [2.0, 1.0], "size": [2.0, 0.85, 0.9]},
+                {"id": 5, "category": "stool", "position": [9.0, 1.0], "size": [0.4, 0.6, 0.4]},
             ],
         },
         "blocked",
@@ -299,7 +300,8 @@ def test_a_stranded_room_is_opened_by_removing_the_blocking_furniture() -> None:
     house = _blocked_kitchen()
     assert stranded_regions(house, house_nav_grid(house, catalog, cfg), cfg.max_stranded_m2)
     fixed = ensure_reachable(house, catalog, cfg)
-    assert sorted(o.id for o in fixed.objects) == [1, 4]  # the cabinet and what stood on it
+    # The cabinet and the plant on it go; the later-placed stool, which blocks nothing, stays.
+    assert sorted(o.id for o in fixed.objects) == [1, 4, 5]
     assert not stranded_regions(fixed, house_nav_grid(fixed, catalog, cfg), cfg.max_stranded_m2)
 
 

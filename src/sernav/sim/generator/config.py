@@ -20,8 +20,10 @@ Probability = Annotated[float, Field(ge=0.0, le=1.0)]
 
 
 def _check_range(rng: tuple[float, float], name: str) -> None:
+    """Raise for a reversed range; the message starts ``field 'name':`` (relative to the
+    model) so that loaders can report the full field path."""
     if rng[0] > rng[1]:
-        raise ValueError(f"{name} must be [low, high] with low <= high, got {list(rng)}")
+        raise ValueError(f"field '{name}': must be [low, high] with low <= high, got {list(rng)}")
 
 
 class OptionalRoom(StrictModel):
@@ -58,7 +60,7 @@ class ProgramConfig(StrictModel):
     def _check(self) -> ProgramConfig:
         _check_range(self.area_per_room_m2, "area_per_room_m2")
         if not self.required_rooms:
-            raise ValueError("required_rooms must list at least one room type")
+            raise ValueError("field 'required_rooms': must list at least one room type")
         return self
 
 
@@ -93,7 +95,7 @@ class FloorplanConfig(StrictModel):
         _check_range(self.grid_cell_m, "grid_cell_m")
         _check_range(self.outline_aspect, "outline_aspect")
         if self.corner_cuts[0] > self.corner_cuts[1]:
-            raise ValueError(f"corner_cuts must be [low, high], got {list(self.corner_cuts)}")
+            _check_range(self.corner_cuts, "corner_cuts")
         return self
 
 
@@ -168,8 +170,10 @@ class FurnitureConfig(StrictModel):
     #: The agent the house must admit (Habitat: radius 0.18 m, height 0.88 m).
     agent_radius_m: Positive = 0.18
     agent_height_m: Positive = 0.88
-    #: Extra margin on the agent radius in the room reachability raster (m).
-    reach_margin_m: NonNegative = 0.04
+    #: Extra margin on the agent radius in the room reachability raster (m). It must exceed
+    #: one raster cell: the raster and the house navmesh lie on grids offset by a fraction
+    #: of a cell, so a gap can look a cell wider on the raster than on the navmesh.
+    reach_margin_m: NonNegative = 0.06
     #: Cell size of the reachability raster (m).
     raster_resolution_m: Positive = 0.05
     #: Largest navigable pocket cut off from a room's doors by furniture (m^2).
@@ -204,15 +208,16 @@ class HouseGenConfig(StrictModel):
     def _check(self) -> HouseGenConfig:
         _check_range(self.area_range_m2, "area_range_m2")
         _check_range(self.wall_height_range, "wall_height_range")
-        if self.room_count_range[0] > self.room_count_range[1]:
+        _check_range(self.room_count_range, "room_count_range")
+        required = len(self.program.required_rooms)
+        if self.room_count_range[0] < required:
             raise ValueError(
-                f"room_count_range must be [low, high], got {list(self.room_count_range)}"
-            )
-        if self.room_count_range[0] < len(self.program.required_rooms):
-            raise ValueError(
-                f"room_count_range starts below the {len(self.program.required_rooms)} "
-                "required rooms"
+                f"field 'room_count_range': starts below the {required} required rooms "
+                f"({', '.join(self.program.required_rooms)})"
             )
         if self.doors.height_m >= self.wall_height_range[0]:
-            raise ValueError("doors.height_m must be below the lowest wall height")
+            raise ValueError(
+                f"field 'doors.height_m': {self.doors.height_m} m is not below the lowest wall "
+                f"height {self.wall_height_range[0]} m"
+            )
         return self

@@ -17,7 +17,9 @@ from sernav.sim.generator.reach import ensure_reachable
 from sernav.sim.generator.roomgeom import RoomGeometry
 from sernav.sim.house import Door, House, Room
 
-GENERATOR_NAME = "sernav-procedural-v1"
+#: Names the generator's output; bumped whenever the same (config, seed) gives other houses,
+#: so dataset caches keyed by it are rebuilt.
+GENERATOR_NAME = "sernav-procedural-v2"
 
 
 def generate_house(

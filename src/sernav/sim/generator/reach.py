@@ -36,8 +36,9 @@ def house_nav_grid(house: House, catalog: Catalog, config: FurnitureConfig) -> N
 
 
 def stranded_regions(house: House, grid: NavGrid, max_stranded_m2: float) -> list[BoolGrid]:
-    """Cell masks the agent cannot reach: rooms without navigable floor in the main
-    component, and cut-off navigable regions larger than ``max_stranded_m2``."""
+    """Cell masks the agent cannot reach: navigable regions larger than ``max_stranded_m2``
+    cut off from the main component (largest first), then rooms without navigable floor in
+    the main component."""
     labels, count = grid.components()
     if count == 0:
         return [grid.polygon_mask(np.asarray(r.polygon)) for r in house.rooms]
@@ -46,31 +47,37 @@ def stranded_regions(house: House, grid: NavGrid, max_stranded_m2: float) -> lis
     main = int(np.argmax(sizes))
     cell_area = grid.spec.resolution**2
     out: list[BoolGrid] = []
+    cut_off = [
+        k for k in range(1, count + 1) if k != main and sizes[k] * cell_area > max_stranded_m2
+    ]
+    for k in sorted(cut_off, key=lambda k: (-int(sizes[k]), k)):
+        out.append(np.asarray(labels == k))
     for room in house.rooms:
         mask = grid.polygon_mask(np.asarray(room.polygon))
         if not bool((labels[mask] == main).any()):
             out.append(mask)
-    for k in range(1, count + 1):
-        if k != main and sizes[k] * cell_area > max_stranded_m2:
-            out.append(np.asarray(labels == k))
     return out
 
 
-def _touching(grid: NavGrid, obj: SceneObject, region: BoolGrid, reach: float) -> tuple[bool, bool]:
-    """Whether ``obj``'s footprint grown by ``reach`` touches ``region`` / the main part."""
+def _unreachable_cells(regions: list[BoolGrid]) -> int:
+    if not regions:
+        return 0
+    return int(np.logical_or.reduce(regions).sum())
+
+
+def _touches(grid: NavGrid, obj: SceneObject, region: BoolGrid, reach: float) -> bool:
+    """Whether ``obj``'s footprint grown by ``reach`` overlaps ``region``."""
     (x0, _, z0), (x1, _, z1) = obj.box.aabb()
     lo = grid.spec.to_cell(np.array([[x0 - reach, z0 - reach]]))[0]
     hi = grid.spec.to_cell(np.array([[x1 + reach, z1 + reach]]))[0] + 1
     h, w = grid.spec.shape
     si = slice(max(int(lo[0]), 0), min(int(hi[0]), h))
     sj = slice(max(int(lo[1]), 0), min(int(hi[1]), w))
-    window_nav = grid.navigable[si, sj]
-    window_region = region[si, sj]
-    return bool(window_region.any()), bool((window_nav & ~window_region).any())
+    return bool(region[si, sj].any())
 
 
-def _with_dependents(house: House, obj_id: int) -> set[int]:
-    """``obj_id`` and every object standing on it, directly or not."""
+def _without(house: House, obj_id: int) -> House:
+    """``house`` without ``obj_id`` and whatever stands on it, directly or not."""
     doomed = {obj_id}
     changed = True
     while changed:
@@ -79,42 +86,51 @@ def _with_dependents(house: House, obj_id: int) -> set[int]:
             if o.id not in doomed and o.support_id is not None and o.support_id in doomed:
                 doomed.add(o.id)
                 changed = True
-    return doomed
+    return dataclasses.replace(house, objects=tuple(o for o in house.objects if o.id not in doomed))
 
 
 def ensure_reachable(house: House, catalog: Catalog, config: FurnitureConfig) -> House:
     """``house`` with the furniture removed that strands part of it from the agent.
 
-    Raises :class:`GenerationError` when removing furniture cannot open a region (a room
-    whose doors are missing or too narrow).
+    For the first stranded region, the blocking objects next to it are tried latest placed
+    first; the first whose removal shrinks the unreachable area goes (when none does alone,
+    the latest placed goes and the search repeats). Raises :class:`GenerationError` when
+    removing furniture cannot open a region (a room whose doors are missing or too narrow).
     """
     reach = config.agent_radius_m + 2.0 * config.raster_resolution_m
     removed = 0
-    while True:
-        grid = house_nav_grid(house, catalog, config)
-        regions = stranded_regions(house, grid, config.max_stranded_m2)
-        if not regions:
-            return house
+    grid = house_nav_grid(house, catalog, config)
+    regions = stranded_regions(house, grid, config.max_stranded_m2)
+    while regions:
         region = regions[0]
-        blockers = [
-            o
-            for o in house.objects
-            if catalog.categories.get(o.category) is not None
-            and not catalog.category(o.category).walkable
-            and blocks_agent(o, config.agent_height_m)
-        ]
-        touching = [(o, _touching(grid, o, region, reach)) for o in blockers]
-        bridging = [o for o, (inside, outside) in touching if inside and outside]
-        nearby = bridging or [o for o, (inside, _) in touching if inside]
+        nearby = sorted(
+            (
+                o
+                for o in house.objects
+                if not catalog.category(o.category).walkable
+                and blocks_agent(o, config.agent_height_m)
+                and _touches(grid, o, region, reach)
+            ),
+            key=lambda o: -o.id,
+        )
         if not nearby or removed >= config.max_repair_removals:
             area = float(region.sum()) * grid.spec.resolution**2
             raise GenerationError(
                 f"house {house.id}: a region of {area:.1f} m^2 stays unreachable for an agent "
                 f"of radius {config.agent_radius_m} m"
             )
-        victim = max(o.id for o in nearby)
-        doomed = _with_dependents(house, victim)
+        before = _unreachable_cells(regions)
+        choice: tuple[House, NavGrid, list[BoolGrid]] | None = None
+        for obj in nearby:
+            trial = _without(house, obj.id)
+            trial_grid = house_nav_grid(trial, catalog, config)
+            trial_regions = stranded_regions(trial, trial_grid, config.max_stranded_m2)
+            if choice is None:
+                choice = (trial, trial_grid, trial_regions)  # the fallback: latest placed
+            if _unreachable_cells(trial_regions) < before:
+                choice = (trial, trial_grid, trial_regions)
+                break
+        assert choice is not None
+        house, grid, regions = choice
         removed += 1
-        house = dataclasses.replace(
-            house, objects=tuple(o for o in house.objects if o.id not in doomed)
-        )
+    return house
