@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from sernav.errors import ConfigError
 from sernav.sim.catalog import Catalog
 from sernav.sim.house import STRUCTURAL_CATEGORIES, House, SceneObject, structural_elements
 from sernav.types import InstanceInfo, InstanceTable
@@ -34,6 +35,12 @@ class Scene:
     """A house plus its derived walls / floors / ceilings, with ids and colours resolved."""
 
     def __init__(self, house: House, catalog: Catalog) -> None:
+        for i, obj in enumerate(house.objects):
+            if obj.category not in catalog.categories:
+                raise ConfigError(
+                    f"house {house.id}: field 'objects.{i}.category': unknown category "
+                    f"'{obj.category}' (not in the catalog)"
+                )
         self.house = house
         first_structural = max((o.id for o in house.objects), default=0) + 1
         self.structure = tuple(structural_elements(house, first_structural))

@@ -1,0 +1,54 @@
+"""``make_env``: a dataset name or file -> a ready :class:`~sernav.sim.env.ObjectNavEnv`."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import platformdirs
+
+from sernav.sim.dataset import (
+    ObjectNavDataset,
+    cached_split,
+    load_dataset_config,
+    with_seed,
+)
+from sernav.sim.env import EnvConfig, ObjectNavEnv
+
+
+def default_cache_dir() -> Path:
+    """The per-user cache folder where named datasets are built on first use."""
+    return Path(platformdirs.user_cache_dir("sernav"))
+
+
+def resolve_dataset(
+    dataset: str | Path,
+    split: str = "val",
+    *,
+    seed: int | None = None,
+    cache_dir: Path | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> ObjectNavDataset:
+    """Load a split: from a split ``.json.gz`` directly, else from a named dataset or a
+    dataset YAML (built into the cache on first use; ``seed`` overrides the dataset seed)."""
+    text = str(dataset)
+    if text.endswith(".json.gz") or text.endswith(".json"):
+        return ObjectNavDataset.load(Path(text))
+    source = with_seed(load_dataset_config(text), seed)
+    split_file = cached_split(source, split, cache_dir or default_cache_dir(), progress=progress)
+    return ObjectNavDataset.load(split_file, success_distance=source.config.success_distance)
+
+
+def make_env(
+    dataset: str | Path,
+    split: str = "val",
+    *,
+    seed: int | None = None,
+    config: EnvConfig | None = None,
+    cache_dir: Path | None = None,
+    notify: Callable[[str], None] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> ObjectNavEnv:
+    """An environment over ``dataset`` / ``split``, e.g. ``make_env("hm3d-like", "val-mini")``."""
+    data = resolve_dataset(dataset, split, seed=seed, cache_dir=cache_dir, progress=progress)
+    return ObjectNavEnv(data, config=config, notify=notify)
