@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import pytest
@@ -26,12 +27,12 @@ def role_of(label: str) -> tuple[int, int, int]:
     return ROLES.get(label, (0, 0, 0))
 
 
-def never_visible(_: ObjectCluster) -> bool:
-    return False
+def never_visible(clusters: Sequence[ObjectCluster]) -> np.ndarray:
+    return np.zeros(len(clusters), dtype=bool)
 
 
-def always_visible(_: ObjectCluster) -> bool:
-    return True
+def always_visible(clusters: Sequence[ObjectCluster]) -> np.ndarray:
+    return np.ones(len(clusters), dtype=bool)
 
 
 def obs(label: str, conf: float, x: float = 1.0, y: float = 0.0) -> ObjectObservation:
@@ -117,8 +118,8 @@ def test_negative_evidence_decay_merge_and_cancel() -> None:
     assert neg.nodes[0].strength == pytest.approx(math.exp(-1.0) + 1.0)
     assert neg.nodes[0].target_evidence_at_creation == pytest.approx(0.2)
     # Target evidence within margin of what was there keeps it; clearly more cancels it.
-    assert neg.cancel_with(lambda p: 0.25) == 0
-    assert neg.cancel_with(lambda p: 0.35) == 1
+    assert neg.cancel_with(lambda p: np.full(len(p), 0.25)) == 0
+    assert neg.cancel_with(lambda p: np.full(len(p), 0.35)) == 1
     assert neg.nodes == []
 
 

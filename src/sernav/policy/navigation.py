@@ -403,19 +403,31 @@ class NavigationAgent:
         b = self.params.view_bin_m
         return (math.floor(pose.x / b), math.floor(pose.y / b))
 
-    def visible(self, cluster: ObjectCluster) -> bool:
-        """Whether a cluster is in view and unoccluded in the current frame."""
+    def visible(self, clusters: Sequence[ObjectCluster]) -> NDArray[np.bool_]:
+        """For each cluster: in view and unoccluded in the current frame (one batch).
+
+        In view: its centre lies ``min_depth``..``verify_range_m`` in front of the camera
+        and projects at least ``verify_margin_px`` inside the image. Unoccluded: the depth
+        seen at that pixel is not much shorter than the cluster's distance (or no hit).
+        """
+        n = len(clusters)
+        out = np.zeros(n, dtype=bool)
+        if n == 0:
+            return out
         p = self.params
-        pose = self.pose
-        pt = np.array([[cluster.position[0], cluster.position[1], cluster.height]])
-        cam = episode_to_camera(pt, pose, p.mapping.camera_height)
-        dist = -float(cam[0, 2])
-        if dist <= self.min_depth or dist > p.verify_range_m:
-            return False
-        u, v = project_to_pixels(cam, self.intrinsics)[0]
+        pts = np.array([(c.position[0], c.position[1], c.height) for c in clusters])
+        cam = episode_to_camera(pts, self.pose, p.mapping.camera_height)
+        dist = -cam[:, 2]  # the camera looks along -z
+        front = (dist > self.min_depth) & (dist <= p.verify_range_m)
+        if not bool(front.any()):
+            return out
+        uv = np.full((n, 2), -1.0)
+        uv[front] = project_to_pixels(cam[front], self.intrinsics)
         m = p.verify_margin_px
-        if not (m <= u < self.intrinsics.width - m and m <= v < self.intrinsics.height - m):
-            return False
-        depth = self._depth_m
-        seen = float(depth[int(v), int(u)])
-        return seen <= 0.0 or seen >= dist - cluster.extent - p.occlusion_tolerance_m
+        w, h = self.intrinsics.width, self.intrinsics.height
+        inside = front & (uv[:, 0] >= m) & (uv[:, 0] < w - m) & (uv[:, 1] >= m) & (uv[:, 1] < h - m)
+        idx = np.flatnonzero(inside)
+        seen = self._depth_m[uv[idx, 1].astype(np.int64), uv[idx, 0].astype(np.int64)]
+        extent = np.array([clusters[int(i)].extent for i in idx], dtype=np.float64)
+        out[idx] = (seen <= 0.0) | (seen >= dist[idx] - extent - p.occlusion_tolerance_m)
+        return out

@@ -17,9 +17,15 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 from pydantic import Field
+from scipy.spatial import cKDTree
 
 from sernav.config import StrictModel
-from sernav.policy.sernav.evidence import ObjectCluster, ObjectEvidenceMap, ObjectObservation
+from sernav.policy.sernav.evidence import (
+    ObjectCluster,
+    ObjectEvidenceMap,
+    ObjectObservation,
+    VisibleFn,
+)
 from sernav.policy.sernav.nodes import HypothesisNode, NegativeEvidence
 from sernav.policy.sernav.propagation import (
     EvidenceSources,
@@ -35,6 +41,7 @@ Variant = Literal[
     "full", "no_activation", "no_similar_inhibition", "no_failed_access", "no_multilabel"
 ]
 RoleFn = Callable[[str], tuple[int, int, int]]
+NearFn = Callable[[FloatArray], FloatArray]
 
 
 class SerNavParams(StrictModel):
@@ -100,7 +107,7 @@ class SerNavDecisionLayer:
         observations: Sequence[ObjectObservation],
         view_key: Hashable,
         step: int,
-        visible: Callable[[ObjectCluster], bool],
+        visible: VisibleFn,
         explored_fraction: Callable[[tuple[float, float], float], float],
     ) -> None:
         """Fuse a view's detections and refresh hypotheses and negative evidence."""
@@ -108,8 +115,10 @@ class SerNavDecisionLayer:
         self.objects.add_view(observations, view_key, step, visible)
         self._cache = None
         pos, h, labels = self.evidence()
-        # Context hypotheses: one per context cluster (c = 0, a = 1).
-        for i, cluster in enumerate(self.objects.clusters):
+        # Context hypotheses: one per context cluster (c = 0, a = 1). Only clusters this
+        # view changed can change role or strength.
+        for i in self.objects.last_refreshed:
+            cluster = self.objects.clusters[i]
             label = labels[i]
             is_context = label is not None and h[i, 1] > 0 and h[i, 0] == 0
             node = self.hypotheses.get(cluster.cluster_id)
@@ -125,15 +134,15 @@ class SerNavDecisionLayer:
             node.position = cluster.position
             node.strength = strength
         target_near = self._target_evidence_near_fn(pos, h)
-        for node in self.hypotheses.values():
-            if node.falsified:
-                continue
-            explored = explored_fraction(node.position, self.params.falsify_radius)
-            if (
-                explored >= self.params.falsify_explored
-                and target_near(node.position) < self.params.target_evidence_floor
-            ):
-                node.falsified = True
+        live = [n for n in self.hypotheses.values() if not n.falsified]
+        if live:
+            near = target_near(np.array([n.position for n in live], dtype=np.float64))
+            for node, nearby in zip(live, near, strict=True):
+                if nearby >= self.params.target_evidence_floor:
+                    continue
+                explored = explored_fraction(node.position, self.params.falsify_radius)
+                if explored >= self.params.falsify_explored:
+                    node.falsified = True
         if self.variant != "no_failed_access":
             self.negatives.cancel_with(target_near)
 
@@ -142,7 +151,7 @@ class SerNavDecisionLayer:
         if self.variant == "no_failed_access":
             return
         pos, h = self.evidence()[:2]
-        nearby = self._target_evidence_near_fn(pos, h)(position)
+        nearby = float(self._target_evidence_near_fn(pos, h)(np.asarray([position]))[0])
         self.negatives.add(position, self.step, nearby, cause)
 
     # ------------------------------------------------------------------- read-outs
@@ -153,18 +162,29 @@ class SerNavDecisionLayer:
             self._cache = self.objects.relational_evidence(self._role_of)
         return self._cache
 
-    def _target_evidence_near_fn(
-        self, pos: FloatArray, h: FloatArray
-    ) -> Callable[[tuple[float, float]], float]:
+    def _target_evidence_near_fn(self, pos: FloatArray, h: FloatArray) -> NearFn:
+        """``near(points)``: the largest h^c of a cluster within R of each point.
+
+        A KD-tree over the clusters with target evidence answers all points at once, so
+        falsification and cancellation cost O((Q + N) log O), not O((Q + N) O).
+        """
         radius = self.params.radius
         commit = h[:, 0] if h.shape[0] else np.zeros(0)
+        keep = commit > 0
+        tree = cKDTree(pos[keep]) if bool(keep.any()) else None
+        values = commit[keep]
 
-        def near(p: tuple[float, float]) -> float:
-            if commit.size == 0:
-                return 0.0
-            d = np.linalg.norm(pos - np.asarray(p), axis=1)
-            inside = d <= radius
-            return float(commit[inside].max()) if bool(inside.any()) else 0.0
+        def near(points: FloatArray) -> FloatArray:
+            q = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+            out = np.zeros(q.shape[0], dtype=np.float64)
+            if tree is None or q.shape[0] == 0:
+                return out
+            pairs = cKDTree(q).sparse_distance_matrix(
+                tree, max_distance=radius, output_type="ndarray"
+            )
+            if pairs.size:
+                np.maximum.at(out, pairs["i"].astype(np.int64), values[pairs["j"]])
+            return out
 
         return near
 

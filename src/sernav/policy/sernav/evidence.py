@@ -20,6 +20,7 @@ and no competition.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field
@@ -89,6 +90,10 @@ class ObjectCluster:
         return self.support(label) * self.reliability(label)
 
 
+#: ``visible(clusters) -> bool per cluster``: in view and unoccluded in the current frame.
+VisibleFn = Callable[[Sequence[ObjectCluster]], NDArray[np.bool_]]
+
+
 class ObjectEvidenceMap:
     """All object clusters of an episode, with association and evidence read-out."""
 
@@ -98,6 +103,18 @@ class ObjectEvidenceMap:
         self.multilabel = multilabel
         self.clusters: list[ObjectCluster] = []
         self._next_id = 0
+        self._by_id: dict[int, ObjectCluster] = {}
+        # Read-out cache, refreshed only for clusters a view changed (keeps a step O(view)
+        # in Python and O(clusters) in numpy): positions, (l*, rho*) per cluster.
+        self._pos = np.zeros((0, 2), dtype=np.float64)
+        self._rho = np.zeros(0, dtype=np.float64)
+        self._labels: list[str | None] = []
+        self._roles = np.zeros((0, 3), dtype=np.float64)
+        self._dirty: set[int] = set()
+        #: Indices of the clusters whose read-out the last relational_evidence refreshed.
+        self.last_refreshed: list[int] = []
+        self._role_cache: dict[str, NDArray[np.float64]] = {}
+        self._role_fn: Callable[[str], RoleVector] | None = None
 
     def __len__(self) -> int:
         return len(self.clusters)
@@ -109,40 +126,56 @@ class ObjectEvidenceMap:
         observations: Sequence[ObjectObservation],
         view_key: Hashable,
         step: int,
-        visible: Callable[[ObjectCluster], bool],
+        visible: VisibleFn,
     ) -> list[int]:
         """Fuse one view's detections; returns the cluster id of each observation (in the
         order given).
 
-        ``visible(cluster)`` tells whether a cluster was in view and unoccluded; such a
-        cluster that got no detection in this view records a failed verification.
+        ``visible(clusters)`` tells, for each of the given clusters at once, whether it was
+        in view and unoccluded; such a cluster that got no detection in this view records a
+        failed verification.
         """
         hit: set[int] = set()
         assigned = [-1] * len(observations)
         # Highest confidence first, so a strong detection claims its cluster first.
         order = sorted(range(len(observations)), key=lambda k: -observations[k].confidence)
+        # Centres and extents once per view (rows updated as observations join).
+        cap = len(self.clusters) + len(observations)
+        pos = np.zeros((cap, 2), dtype=np.float64)
+        ext = np.zeros(cap, dtype=np.float64)
+        if self.clusters and observations:
+            pos[: len(self.clusters)] = [c.position for c in self.clusters]
+            ext[: len(self.clusters)] = [c.extent for c in self.clusters]
         for k in order:
             obs = observations[k]
-            cluster = self._associate(obs)
+            cluster = self._associate(obs, pos, ext)
             self._record(cluster, obs, view_key, step)
+            i = self._index(cluster.cluster_id)
+            pos[i], ext[i] = cluster.position, cluster.extent
             hit.add(cluster.cluster_id)
+            self._dirty.add(cluster.cluster_id)
             assigned[k] = cluster.cluster_id
+        missed: list[ObjectCluster] = []
         for cluster in self.clusters:
             if cluster.cluster_id in hit:
                 cluster.last_seen_step = step
-                continue
-            if visible(cluster):
+            else:
+                missed.append(cluster)
+        if missed:
+            in_view = np.asarray(visible(missed), dtype=bool)
+            for cluster in itertools.compress(missed, in_view):
                 cluster.last_seen_step = step
                 cluster.negative_views.add(view_key)
+                self._dirty.add(cluster.cluster_id)
         return assigned
 
-    def _associate(self, obs: ObjectObservation) -> ObjectCluster:
-        if self.clusters:
-            pos = np.array([c.position for c in self.clusters], dtype=np.float64)
-            ext = np.array([c.extent for c in self.clusters], dtype=np.float64)
-            d = np.linalg.norm(pos - np.asarray(obs.position), axis=1)
+    def _associate(self, obs: ObjectObservation, pos: FloatArray, ext: FloatArray) -> ObjectCluster:
+        """The cluster ``obs`` joins (``pos`` / ``ext``: current centres and extents)."""
+        n = len(self.clusters)
+        if n:
+            d = np.linalg.norm(pos[:n] - np.asarray(obs.position), axis=1)
             # Merge within the merge radius or when the planar extents overlap.
-            reach = np.maximum(self.merge_radius, ext + obs.extent)
+            reach = np.maximum(self.merge_radius, ext[:n] + obs.extent)
             best = int(np.argmin(d - reach))
             if d[best] <= reach[best]:
                 return self.clusters[best]
@@ -151,6 +184,7 @@ class ObjectEvidenceMap:
         )
         self._next_id += 1
         self.clusters.append(cluster)
+        self._by_id[cluster.cluster_id] = cluster
         return cluster
 
     def _record(
@@ -208,20 +242,44 @@ class ObjectEvidenceMap:
         self, role_of: Callable[[str], RoleVector]
     ) -> tuple[FloatArray, FloatArray, list[str | None]]:
         """Positions ``(O, 2)``, evidence ``h`` ``(O, 3)`` = r_o b_g(l*) and the labels l*."""
+        if role_of is not self._role_fn:
+            self._role_fn = role_of
+            self._role_cache = {}
+            self._dirty.update(c.cluster_id for c in self.clusters)
         n = len(self.clusters)
-        pos = np.zeros((n, 2), dtype=np.float64)
-        h = np.zeros((n, 3), dtype=np.float64)
-        labels: list[str | None] = []
-        for i, cluster in enumerate(self.clusters):
+        if self._pos.shape[0] != n:
+            grow = n - self._pos.shape[0]
+            self._pos = np.concatenate([self._pos, np.zeros((grow, 2))])
+            self._rho = np.concatenate([self._rho, np.zeros(grow)])
+            self._roles = np.concatenate([self._roles, np.zeros((grow, 3))])
+            self._labels.extend([None] * grow)
+        refreshed = sorted(self._index(cid) for cid in self._dirty)
+        for i in refreshed:
+            cluster = self.clusters[i]
             label, rho = self.dominant_label(cluster)
-            pos[i] = cluster.position
-            labels.append(label)
-            if label is not None:
-                h[i] = bounded_strength(rho, self.kappa) * np.asarray(role_of(label), dtype=float)
-        return pos, h, labels
+            self._pos[i] = cluster.position
+            self._rho[i] = rho
+            self._labels[i] = label
+            self._roles[i] = 0.0 if label is None else self._role(label)
+        self._dirty.clear()
+        self.last_refreshed = refreshed
+        strength = 1.0 - np.exp(-np.maximum(self._rho, 0.0) / self.kappa)
+        return self._pos.copy(), strength[:, None] * self._roles, list(self._labels)
+
+    def _role(self, label: str) -> NDArray[np.float64]:
+        vec = self._role_cache.get(label)
+        if vec is None:
+            assert self._role_fn is not None
+            vec = np.asarray(self._role_fn(label), dtype=np.float64)
+            self._role_cache[label] = vec
+        return vec
+
+    def _index(self, cluster_id: int) -> int:
+        # Clusters are only ever appended, with ids 0, 1, 2, ...: the id is the index.
+        return cluster_id
 
     def get(self, cluster_id: int) -> ObjectCluster:
-        for c in self.clusters:
-            if c.cluster_id == cluster_id:
-                return c
-        raise KeyError(cluster_id)
+        try:
+            return self._by_id[cluster_id]
+        except KeyError:
+            raise KeyError(cluster_id) from None

@@ -58,14 +58,15 @@ class NegativeEvidence:
         self, position: tuple[float, float], step: int, target_evidence_nearby: float, cause: str
     ) -> NegativeNode:
         p = np.asarray(position, dtype=np.float64)
-        for node in self.nodes:
-            if float(np.linalg.norm(np.asarray(node.position) - p)) <= self.merge_radius:
-                node.strength = self.strength_of(node, step) + self.initial_strength
-                node.created_step = step
-                node.target_evidence_at_creation = max(
-                    node.target_evidence_at_creation, target_evidence_nearby
-                )
-                return node
+        nearest = self._nearest(p)
+        if nearest is not None:
+            node = self.nodes[nearest]
+            node.strength = self.strength_of(node, step) + self.initial_strength
+            node.created_step = step
+            node.target_evidence_at_creation = max(
+                node.target_evidence_at_creation, target_evidence_nearby
+            )
+            return node
         node = NegativeNode(
             position=(float(p[0]), float(p[1])),
             strength=self.initial_strength,
@@ -76,17 +77,33 @@ class NegativeEvidence:
         self.nodes.append(node)
         return node
 
+    def _nearest(self, p: FloatArray) -> int | None:
+        """Index of the node within ``merge_radius`` of ``p`` closest to it, if any."""
+        if not self.nodes:
+            return None
+        pos = np.array([n.position for n in self.nodes], dtype=np.float64)
+        d = np.linalg.norm(pos - p, axis=1)
+        k = int(np.argmin(d))
+        return k if d[k] <= self.merge_radius else None
+
     def strength_of(self, node: NegativeNode, step: int) -> float:
         return node.strength * math.exp(-(step - node.created_step) / self.decay_steps)
 
-    def cancel_with(self, target_evidence_near: Callable[[tuple[float, float]], float]) -> int:
-        """Drop nodes overridden by new consistent target evidence; returns how many."""
+    def cancel_with(self, target_evidence_near: Callable[[FloatArray], FloatArray]) -> int:
+        """Drop nodes overridden by new consistent target evidence; returns how many.
+
+        ``target_evidence_near(points)`` gives the best target evidence h^c within R of
+        each of the ``(N, 2)`` points.
+        """
+        if not self.nodes:
+            return 0
+        pos = np.array([n.position for n in self.nodes], dtype=np.float64)
+        now = target_evidence_near(pos)
         before = len(self.nodes)
         self.nodes = [
             n
-            for n in self.nodes
-            if target_evidence_near(n.position)
-            <= n.target_evidence_at_creation + self.cancel_margin
+            for n, e in zip(self.nodes, now, strict=True)
+            if e <= n.target_evidence_at_creation + self.cancel_margin
         ]
         return before - len(self.nodes)
 
