@@ -41,7 +41,8 @@ def experiment_command(
         list[str] | None,
         typer.Option(
             "--set",
-            help="Fix an axis in every cell, AXIS=VALUE (repeatable), e.g. --set split=val-mini.",
+            help="Fix an axis or config path in every cell (repeatable), e.g. "
+            "--set split=val-mini --set env.max_episode_steps=100.",
         ),
     ] = None,
 ) -> None:
@@ -51,13 +52,14 @@ def experiment_command(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
     from sernav.experiments.harness.run import STORE_FILE, run_experiment
-    from sernav.experiments.harness.spec import load_experiment_spec, parse_pin
+    from sernav.experiments.harness.spec import Experiment, parse_pin
     from sernav.experiments.harness.tables import main_table
 
     try:
         if episodes is not None and episodes < 1:
             raise _usage(f"--episodes {episodes}: need at least one episode")
-        spec = load_experiment_spec(config)
+        experiment = Experiment.load(config)
+        spec = experiment.spec
         pins = dict(parse_pin(p) for p in pin or [])
         with Progress(
             "[progress.description]{task.description}",
@@ -77,9 +79,8 @@ def experiment_command(
 
             try:
                 outcome = run_experiment(
-                    spec,
+                    experiment,
                     out,
-                    config_dir=config.resolve().parent,
                     episodes=episodes,
                     workers=workers,
                     backend=backend,
@@ -87,7 +88,6 @@ def experiment_command(
                     pins=pins,
                     progress=progress,
                     notify=notify,
-                    source=str(config),
                 )
             except KeyboardInterrupt:
                 _console.print(

@@ -8,6 +8,12 @@ that two experiments have in common is run once. Entry point: :func:`run_experim
 """
 
 from sernav.experiments.harness.run import ExperimentOutcome, run_experiment
-from sernav.experiments.harness.spec import ExperimentSpec, load_experiment_spec
+from sernav.experiments.harness.spec import Experiment, ExperimentSpec, load_experiment_spec
 
-__all__ = ["ExperimentOutcome", "ExperimentSpec", "load_experiment_spec", "run_experiment"]
+__all__ = [
+    "Experiment",
+    "ExperimentOutcome",
+    "ExperimentSpec",
+    "load_experiment_spec",
+    "run_experiment",
+]

@@ -58,9 +58,10 @@ def read_axis(data: dict[str, object], axis: str) -> object:
     return node
 
 
-def write_axis(data: dict[str, object], axis: str, value: Scalar) -> None:
-    """Set the value at an axis's dotted path in a config dict (creating sub-dicts)."""
-    *parents, leaf = AXIS_PATHS[axis].split(".")
+def write_axis(data: dict[str, object], axis: str, value: object) -> None:
+    """Set the value of an axis, or of a dotted EvalConfig path such as
+    ``env.max_episode_steps``, in a config dict (creating sub-dicts)."""
+    *parents, leaf = AXIS_PATHS.get(axis, axis).split(".")
     node = data
     for part in parents:
         child = node.setdefault(part, {})

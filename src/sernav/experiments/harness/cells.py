@@ -27,7 +27,7 @@ from sernav.experiments.harness.axes import (
     read_axis,
     write_axis,
 )
-from sernav.experiments.harness.spec import ExperimentSpec
+from sernav.experiments.harness.spec import Experiment
 from sernav.policy.registry import AGENTS
 
 
@@ -44,13 +44,9 @@ class Cell:
     unavailable: str | None = None
 
 
-def expand_cells(
-    spec: ExperimentSpec,
-    config_dir: Path,
-    pins: Mapping[str, Scalar] | None = None,
-    source: str = "experiment",
-) -> list[Cell]:
-    """All distinct cells of ``spec`` in grid order; ``pins`` fix axes in every cell."""
+def expand_cells(experiment: Experiment, pins: Mapping[str, object] | None = None) -> list[Cell]:
+    """All distinct cells of an experiment in grid order; ``pins`` fix axes in every cell."""
+    spec, config_dir, source = experiment.spec, experiment.config_dir, experiment.source
     cells: dict[str, Cell] = {}
     for g, grid in enumerate(spec.grids):
         axes = list(grid)

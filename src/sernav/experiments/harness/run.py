@@ -21,11 +21,10 @@ from pathlib import Path
 from typing import Any
 
 from sernav.experiments.harness.aggregate import CellSummary, summarize_cell
-from sernav.experiments.harness.axes import Scalar
 from sernav.experiments.harness.backends import make_backend
 from sernav.experiments.harness.cells import Cell, episode_key, expand_cells
 from sernav.experiments.harness.report import RunInfo, write_report
-from sernav.experiments.harness.spec import ExperimentSpec
+from sernav.experiments.harness.spec import Experiment, ExperimentSpec
 from sernav.experiments.harness.worker import CellTask
 from sernav.experiments.store import ResultsStore
 from sernav.sim.factory import resolve_dataset
@@ -52,29 +51,28 @@ class _Split:
 
 
 def run_experiment(
-    spec: ExperimentSpec,
+    experiment: Experiment,
     out_dir: Path,
     *,
-    config_dir: Path,
     episodes: int | None = None,
     workers: int = 1,
     backend: str = "local",
     ray_address: str | None = None,
-    pins: Mapping[str, Scalar] | None = None,
+    pins: Mapping[str, object] | None = None,
     progress: ProgressFn | None = None,
     notify: Callable[[str], None] | None = None,
-    source: str = "experiment",
 ) -> ExperimentOutcome:
     """Run the episodes of ``spec`` missing from ``out_dir`` and write its report.
 
-    ``episodes``: only the first N episodes of each cell's split; ``pins``: fix axes in
-    every cell (``{"split": "val-mini"}``); ``config_dir``: where relative file paths of the
-    config point from. Cells that cannot run (agent not registered yet, relation file
-    missing) are reported as not run, with the reason.
+    ``episodes``: only the first N episodes of each cell's split; ``pins``: fix axes or
+    config paths in every cell (``{"split": "val-mini", "env.max_episode_steps": 100}``).
+    Cells that cannot run (agent not registered yet, relation file missing) are reported
+    as not run, with the reason.
     """
     t0 = time.perf_counter()
+    spec = experiment.spec
     runner = make_backend(backend, workers, ray_address)
-    cells = expand_cells(spec, config_dir, pins, source)
+    cells = expand_cells(experiment, pins)
     for cell in cells:
         if cell.unavailable is not None and notify is not None:
             notify(f"{cell.id}: not run: {cell.unavailable}")

@@ -19,9 +19,11 @@ plots:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+import yaml
 from pydantic import Field, model_validator
 
 from sernav.config import StrictModel, load_yaml_model
@@ -138,16 +140,40 @@ def load_experiment_spec(path: Path) -> ExperimentSpec:
     return load_yaml_model(ExperimentSpec, Path(path))
 
 
-def parse_pin(text: str) -> tuple[str, Scalar]:
-    """``"split=val-mini"`` / ``"theta=0.45"`` -> (axis, value), for ``--set``."""
-    axis, sep, raw = text.partition("=")
-    axis = axis.strip()
-    if not sep or axis not in AXES:
-        raise ConfigError(f"--set {text}: expected AXIS=VALUE with AXIS one of {', '.join(AXES)}")
-    value: Scalar = raw.strip()
-    if axis in NUMERIC_AXES:
+@dataclass(frozen=True)
+class Experiment:
+    """A spec with where it came from: relative paths in it point from ``config_dir``,
+    and errors about it name ``source``."""
+
+    spec: ExperimentSpec
+    config_dir: Path
+    source: str
+
+    @staticmethod
+    def load(path: Path) -> Experiment:
+        path = Path(path)
+        return Experiment(load_experiment_spec(path), path.resolve().parent, str(path))
+
+
+def parse_pin(text: str) -> tuple[str, object]:
+    """``--set`` values: ``"split=val-mini"``, ``"theta=0.45"`` (an axis) or
+    ``"env.max_episode_steps=100"`` (a dotted EvalConfig path; the value is read as YAML)."""
+    name, sep, raw = text.partition("=")
+    name, raw = name.strip(), raw.strip()
+    if name in AXES and sep:
+        if name not in NUMERIC_AXES:
+            return name, raw
         try:
-            value = float(raw)
+            return name, float(raw)
         except ValueError as exc:
             raise ConfigError(f"--set {text}: '{raw}' is not a number") from exc
-    return axis, value
+    if not sep or name.split(".")[0] not in BASE_FIELDS:
+        raise ConfigError(
+            f"--set {text}: expected AXIS=VALUE (AXIS one of {', '.join(AXES)}) or "
+            "a config path such as env.max_episode_steps=100"
+        )
+    try:
+        value: object = yaml.safe_load(raw)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"--set {text}: '{raw}' is not a valid value") from exc
+    return name, value

@@ -1,0 +1,177 @@
+"""Aggregation and reports from synthetic episode records (no simulator)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from sernav.experiments.harness.aggregate import CellSummary, pool, summarize_cell
+from sernav.experiments.harness.cells import Cell, episode_key, expand_cells
+from sernav.experiments.harness.report import RunInfo, write_report
+from sernav.experiments.harness.spec import Experiment
+from sernav.experiments.harness.tables import format_pooled, main_table
+from sernav.experiments.summary import summarize
+from sernav.experiments.taxonomy import OUTCOMES
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+
+
+def record(
+    cell: Cell, i: int, success: bool, spl: float, steps: int, **extra: Any
+) -> dict[str, Any]:
+    rec: dict[str, Any] = {
+        "key": episode_key(cell.id, f"ep{i:03d}"),
+        "cell": cell.id,
+        "episode_id": f"ep{i:03d}",
+        "scene_id": "houses/h.json.gz",
+        "object_category": "sofa",
+        "metrics": {
+            "success": float(success),
+            "spl": spl,
+            "soft_spl": spl + 0.05,
+            "distance_to_goal": 0.1 if success else 3.0,
+        },
+        "steps": steps,
+        "seconds": 2.0,
+        "decision_ms": 5.0,
+        "llm_calls": 0,
+        "error": None,
+        "failure_reason": "success" if success else "timeout_exploring",
+    }
+    rec.update(extra)
+    return rec
+
+
+def errored(cell: Cell, i: int) -> dict[str, Any]:
+    return record(
+        cell, i, False, 0.0, 3, metrics=None, error="EpisodeError: x", failure_reason="error"
+    )
+
+
+def experiment(tmp_path: Path, body: str) -> Experiment:
+    path = tmp_path / "exp.yaml"
+    path.write_text(body)
+    return Experiment.load(path)
+
+
+TWO_AGENTS = """
+name: demo
+title: Demo
+base: {split: val-mini}
+grids: [{agent: [frontier, vlfm], dataset: [hm3d-like, mp3d-like]}]
+labels: {agent: {frontier: Frontier, vlfm: VLFM}}
+table: {rows: [agent], columns: [dataset], metrics: [success, spl]}
+plots:
+  - {kind: bars, name: bars, x: agent, series: dataset, y: [success, spl]}
+  - {kind: scatter, name: scatter, x: seconds, y: [success]}
+"""
+
+
+def test_cell_means_match_the_runner_summary(tmp_path: Path) -> None:
+    cell = expand_cells(experiment(tmp_path, TWO_AGENTS))[0]
+    recs = [record(cell, i, i % 3 == 0, 0.5 * (i % 3 == 0), 100 + i) for i in range(12)]
+    recs.append(errored(cell, 99))
+    s = summarize_cell(cell, recs, wanted=13)
+    ref = summarize(recs)
+    for m in ("success", "spl", "soft_spl"):
+        assert s.metrics[m].mean == pytest.approx(ref[m])
+    assert s.metrics["steps"].mean == pytest.approx(ref["steps_mean"])
+    assert s.metrics["distance_to_goal"].mean == pytest.approx(ref["distance_to_goal"])
+    assert s.errors == 1 and s.n == 13
+    assert s.outcomes == {
+        **dict.fromkeys(OUTCOMES, 0),
+        "success": 4,
+        "timeout_exploring": 8,
+        "error": 1,
+    }
+
+
+def test_replicates_pool_as_mean_and_std(tmp_path: Path) -> None:
+    cells = expand_cells(experiment(tmp_path, TWO_AGENTS))[:3]
+    summaries = [
+        summarize_cell(c, [record(c, i, i < k, 0.0, 10) for i in range(10)], 10)
+        for c, k in zip(cells, (5, 6, 7), strict=True)
+    ]
+    p = pool(summaries, "success")
+    assert p is not None
+    assert p.mean == pytest.approx(0.6) and p.std == pytest.approx(0.1) and p.replicates == 3
+    assert format_pooled("success", p) == "60.0 ± 10.0"
+    single = pool(summaries[:1], "success")
+    assert single is not None and single.std is None
+    assert format_pooled("success", single).startswith("50.0 [")
+
+
+def _summaries(exp: Experiment) -> list[CellSummary]:
+    out = []
+    for k, cell in enumerate(expand_cells(exp)):
+        recs = [record(cell, i, (i + k) % 2 == 0, 0.4, 50 + k) for i in range(8)]
+        out.append(summarize_cell(cell, recs, 8))
+    return out
+
+
+def test_main_table_is_laid_out_like_the_paper(tmp_path: Path) -> None:
+    exp = experiment(tmp_path, TWO_AGENTS)
+    lines = main_table(exp.spec, _summaries(exp))
+    assert lines[0] == (
+        "| Method | hm3d-like SR ↑ | hm3d-like SPL ↑ | mp3d-like SR ↑ | mp3d-like SPL ↑ |"
+    )
+    assert [line.split(" | ")[0] for line in lines[2:]] == ["| Frontier", "| VLFM"]
+    # percent with one decimal, and a bootstrap interval
+    assert "| 50.0 [" in lines[2]
+
+
+def test_report_files(tmp_path: Path) -> None:
+    exp = experiment(tmp_path, TWO_AGENTS)
+    summaries = _summaries(exp)
+    info = RunInfo.here("local", 1, 8, 32, 1.0)
+    files = write_report(exp.spec, summaries, tmp_path / "out", info)
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "## Failure taxonomy" in report and "timeout_exploring" in report
+    assert "![" in report and "plots/bars.png" in report
+    rows = list(csv.DictReader(io.StringIO(files["summary.csv"].read_text())))
+    assert len(rows) == 4 and {r["status"] for r in rows} == {"done"}
+    assert float(rows[0]["success_mean"]) == pytest.approx(0.5)
+    data = json.loads(files["summary.json"].read_text())
+    assert data["experiment"] == "demo" and len(data["cells"]) == 4
+    assert len(data["table"]) == 4
+    episodes = list(csv.DictReader(io.StringIO(files["episodes.csv"].read_text())))
+    assert len(episodes) == 32
+    for name in ("plots/bars.png", "plots/scatter.png"):
+        assert files[name].stat().st_size > 1000
+
+
+def test_report_of_cells_without_results(tmp_path: Path) -> None:
+    exp = experiment(tmp_path, TWO_AGENTS)
+    summaries = [summarize_cell(c, [], 0) for c in expand_cells(exp)]
+    files = write_report(exp.spec, summaries, tmp_path / "out", RunInfo.here("local", 1, 1, 0, 0))
+    report = files["report.md"].read_text()
+    assert "bars: no results yet" in report and "| Frontier | – | – | – | – |" in report
+    data = json.loads(files["summary.json"].read_text())  # no NaN in the JSON
+    assert data["cells"][0]["metrics"]["success"]["mean"] is None
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "table1_main",
+        "table2_ablation",
+        "table3_detectors",
+        "table4_efficiency",
+        "table5_relations",
+        "fig_sensitivity",
+        "robustness_noise",
+    ],
+)
+def test_every_config_renders_its_plots(tmp_path: Path, name: str) -> None:
+    exp = Experiment.load(CONFIGS / f"{name}.yaml")
+    summaries = _summaries(exp)
+    files = write_report(exp.spec, summaries, tmp_path, RunInfo.here("local", 1, 8, 0, 0))
+    for plot in exp.spec.plots:
+        assert f"plots/{plot.name}.png" in files, plot.name
+    assert not any(math.isnan(s.metrics["success"].mean) for s in summaries)

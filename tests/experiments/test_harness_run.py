@@ -1,0 +1,113 @@
+"""Running experiments end to end on a tiny dataset: every config, resume, workers."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+from tests.experiments.harness_fixtures import TINY_PINS, comparable, small_experiment
+
+from sernav.experiments.harness.run import STORE_FILE, run_experiment
+from sernav.experiments.harness.spec import Experiment
+from sernav.experiments.store import ResultsStore
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+NAMES = (
+    "table1_main",
+    "table2_ablation",
+    "table3_detectors",
+    "table4_efficiency",
+    "table5_relations",
+    "fig_sensitivity",
+    "robustness_noise",
+)
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def shared_out(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One results folder for all configs, as a user running every table would have."""
+    return tmp_path_factory.mktemp("experiments")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_config_runs_tiny(shared_out: Path, name: str) -> None:
+    exp = Experiment.load(CONFIGS / f"{name}.yaml")
+    notes: list[str] = []
+    outcome = run_experiment(
+        exp, shared_out, episodes=1, workers=2, pins=TINY_PINS, notify=notes.append
+    )
+    ran = [s for s in outcome.summaries if s.cell.unavailable is None]
+    assert ran, "every config has cells the frontier agent can run"
+    for s in ran:
+        assert s.n == s.wanted == 1
+        assert s.errors == 0, s.records[0].get("error")
+        assert s.records[0]["agent"] == "frontier"
+    for s in outcome.summaries:
+        if s.cell.unavailable is not None:
+            assert any(s.cell.id in note and "not run" in note for note in notes)
+    report = (outcome.report_dir / "report.md").read_text()
+    assert "## Results" in report and "## Failure taxonomy" in report
+    for plot in exp.spec.plots:
+        assert (outcome.report_dir / "plots" / f"{plot.name}.png").exists(), plot.name
+    assert json.loads((outcome.report_dir / "summary.json").read_text())["experiment"] == name
+
+
+def test_shared_cells_run_once(shared_out: Path) -> None:
+    """Table 4's frontier cell is Table 1's: rerunning it adds nothing to the store."""
+    before = ResultsStore(shared_out / STORE_FILE).keys()
+    exp = Experiment.load(CONFIGS / "table4_efficiency.yaml")
+    outcome = run_experiment(exp, shared_out, episodes=1, pins=TINY_PINS)
+    assert outcome.new_episodes == 0
+    assert ResultsStore(shared_out / STORE_FILE).keys() == before
+    lines = (shared_out / STORE_FILE).read_text().splitlines()
+    assert len(lines) == len(before)  # no key written twice
+
+
+class SimulatedInterruptError(Exception):
+    pass
+
+
+@pytest.fixture(scope="module")
+def pooled_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict[str, Any]]:
+    """The small grid, 2 episodes per cell, on a 2-process pool."""
+    folder = tmp_path_factory.mktemp("pooled")
+    run_experiment(small_experiment(folder), folder / "out", episodes=2, workers=2)
+    return comparable(ResultsStore(folder / "out" / STORE_FILE).records())
+
+
+def test_interrupted_experiment_resumes_without_repeating(
+    tmp_path: Path, pooled_run: dict[str, dict[str, Any]]
+) -> None:
+    exp = small_experiment(tmp_path)
+    out = tmp_path / "out"
+    calls: list[int] = []
+
+    def stop_after_two(done: int, total: int) -> None:
+        calls.append(done)
+        if done == 2:
+            raise SimulatedInterruptError
+
+    with pytest.raises(SimulatedInterruptError):
+        run_experiment(exp, out, episodes=2, progress=stop_after_two)
+    first = ResultsStore(out / STORE_FILE).records()
+    assert len(first) == 2
+    first_lines = (out / STORE_FILE).read_text().splitlines()
+
+    outcome = run_experiment(exp, out, episodes=2)
+    assert outcome.new_episodes == 2  # only the two missing episodes ran
+    lines = (out / STORE_FILE).read_text().splitlines()
+    assert len(lines) == 4 and lines[:2] == first_lines  # earlier episodes untouched
+    store = ResultsStore(out / STORE_FILE)
+    # one process resumed == two processes in one go
+    assert comparable(store.records()) == pooled_run
+
+    again = run_experiment(exp, out, episodes=2)
+    assert again.new_episodes == 0
+
+    more = run_experiment(exp, out, episodes=3)  # asking for more extends the cells
+    assert more.new_episodes == 2
+    assert all(s.n == 3 for s in more.summaries)

@@ -1,0 +1,181 @@
+"""Experiment configs: every shipped YAML parses and expands; bad ones fail in one line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from sernav.cli_experiment import experiment_command
+from sernav.errors import ConfigError
+from sernav.experiments.harness.axes import same_value
+from sernav.experiments.harness.cells import expand_cells
+from sernav.experiments.harness.spec import Experiment, load_experiment_spec, parse_pin
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+EXPECTED = (
+    "table1_main",
+    "table2_ablation",
+    "table3_detectors",
+    "table4_efficiency",
+    "table5_relations",
+    "fig_sensitivity",
+    "robustness_noise",
+)
+
+
+def config_path(name: str) -> Path:
+    return CONFIGS / f"{name}.yaml"
+
+
+@pytest.mark.parametrize("name", EXPECTED)
+def test_config_parses_and_expands(name: str) -> None:
+    experiment = Experiment.load(config_path(name))
+    assert experiment.spec.name == name
+    cells = expand_cells(experiment)
+    assert cells
+    assert len({c.id for c in cells}) == len(cells)
+    for c in cells:
+        assert c.config.split == "val"  # full runs by default; tests pin val-mini
+
+
+def test_table1_covers_agents_and_datasets() -> None:
+    cells = expand_cells(Experiment.load(config_path("table1_main")))
+    pairs = {(c.axes["agent"], c.axes["dataset"]) for c in cells}
+    assert pairs == {
+        (a, d)
+        for a in ("frontier", "vlfm", "apexnav", "sernav")
+        for d in ("hm3d-like", "mp3d-like")
+    }
+
+
+def test_sensitivity_sweeps_r_and_theta_around_the_defaults() -> None:
+    cells = expand_cells(Experiment.load(config_path("fig_sensitivity")))
+    radii = sorted({float(c.axes["radius"]) for c in cells})
+    thetas = sorted({float(c.axes["theta"]) for c in cells})
+    assert radii[0] == 1.0 and radii[-1] == 4.0 and 2.3 in radii
+    assert thetas[0] == 0.25 and thetas[-1] == 0.65 and 0.45 in thetas
+    defaults = [
+        c for c in cells if same_value(c.axes["radius"], 2.3) and same_value(c.axes["theta"], 0.45)
+    ]
+    assert len(defaults) == 1  # in both sweeps, run once
+    assert len(cells) == len(radii) + len(thetas) - 1
+
+
+def test_robustness_sweeps_noise_for_every_agent() -> None:
+    cells = expand_cells(Experiment.load(config_path("robustness_noise")))
+    scales = sorted({float(c.axes["noise_scale"]) for c in cells})
+    assert scales[0] == 0.0 and scales[-1] == 2.0
+    for agent in ("frontier", "vlfm", "apexnav", "sernav"):
+        assert sorted(float(c.axes["noise_scale"]) for c in cells if c.axes["agent"] == agent) == (
+            scales
+        )
+
+
+def test_missing_relation_file_makes_a_cell_unavailable(tmp_path: Path) -> None:
+    spec = load_experiment_spec(config_path("table5_relations"))
+    cells = expand_cells(Experiment(spec, tmp_path, "t5"))  # no relations/ folder there
+    llm = [c for c in cells if str(c.axes["relations"]).endswith(".yaml")]
+    assert len(llm) == 3
+    for c in llm:
+        assert c.unavailable is not None and "not found" in c.unavailable
+    assert all(
+        c.unavailable is None for c in cells if not str(c.axes["relations"]).endswith(".yaml")
+    )
+
+
+def test_pins_collapse_axes() -> None:
+    cells = expand_cells(
+        Experiment.load(config_path("table1_main")), {"agent": "frontier", "split": "val-mini"}
+    )
+    assert sorted(str(c.axes["dataset"]) for c in cells) == ["hm3d-like", "mp3d-like"]
+    assert all(c.config.agent.name == "frontier" and c.config.split == "val-mini" for c in cells)
+
+
+def test_cell_ids_are_content_addressed(tmp_path: Path) -> None:
+    text = (
+        "name: t\ntitle: t\nbase: {agent: {name: sernav}}\n"
+        "grids: [{relations: [rel.yaml]}]\ntable: {rows: [relations], metrics: [success]}\n"
+    )
+    a, b = tmp_path / "a", tmp_path / "b"
+    for folder in (a, b):
+        folder.mkdir()
+        (folder / "exp.yaml").write_text(text)
+        (folder / "rel.yaml").write_text("version: 1\n")
+    id_a = expand_cells(Experiment.load(a / "exp.yaml"))[0].id
+    id_b = expand_cells(Experiment.load(b / "exp.yaml"))[0].id
+    assert id_a == id_b  # same content, different checkout
+    (b / "rel.yaml").write_text("version: 1\n# changed\n")
+    assert expand_cells(Experiment.load(b / "exp.yaml"))[0].id != id_a
+
+
+def test_an_identical_cell_in_two_experiments_has_one_id() -> None:
+    pins = {"split": "val-mini"}
+    t2 = expand_cells(Experiment.load(config_path("table2_ablation")), pins)
+    t5 = expand_cells(Experiment.load(config_path("table5_relations")), pins)
+    full = [c.id for c in t2 if c.axes["variant"] == "full"]
+    default = [c.id for c in t5 if c.axes["relations"] == "default"]
+    assert full == default
+
+
+BAD = {
+    "unknown axis": ("grids: [{colour: [red]}]", "grids.0.colour"),
+    "number axis given a name": ("grids: [{radius: [wide]}]", "radius"),
+    "name axis given a number": ("grids: [{agent: [3]}]", "agent"),
+    "run-level field in base": ("base: {workers: 4}\ngrids: [{agent: [frontier]}]", "workers"),
+    "bad agent": ("grids: [{agent: [robot]}]", "agent"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_config_is_a_one_line_error(tmp_path: Path, case: str) -> None:
+    body, needle = BAD[case]
+    path = tmp_path / "bad.yaml"
+    path.write_text(f"name: bad\ntitle: t\n{body}\ntable: {{rows: [agent], metrics: [success]}}\n")
+    with pytest.raises(ConfigError) as err:
+        expand_cells(Experiment.load(path))
+    message = str(err.value)
+    assert "\n" not in message and needle in message and str(path) in message
+
+
+def test_curve_plot_needs_a_numeric_axis(tmp_path: Path) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(
+        "name: bad\ntitle: t\ngrids: [{agent: [frontier]}]\n"
+        "table: {rows: [agent], metrics: [success]}\n"
+        "plots: [{kind: curve, name: c, x: agent, y: [success]}]\n"
+    )
+    with pytest.raises(ConfigError, match="numeric axis"):
+        load_experiment_spec(path)
+
+
+def test_parse_pin() -> None:
+    assert parse_pin("split=val-mini") == ("split", "val-mini")
+    assert parse_pin("theta=0.45") == ("theta", 0.45)
+    assert parse_pin("env.max_episode_steps=100") == ("env.max_episode_steps", 100)
+    with pytest.raises(ConfigError):
+        parse_pin("colour=red")
+    with pytest.raises(ConfigError):
+        parse_pin("workers=3")
+    with pytest.raises(ConfigError):
+        parse_pin("radius=wide")
+
+
+def test_a_pinned_config_path_is_validated() -> None:
+    exp = Experiment.load(config_path("table1_main"))
+    cells = expand_cells(exp, {"env.max_episode_steps": 40})
+    assert all(c.config.env.max_episode_steps == 40 for c in cells)
+    with pytest.raises(ConfigError, match=r"env\.colour"):
+        expand_cells(exp, {"env.colour": "red"})
+
+
+def test_cli_reports_a_bad_config_in_one_line(tmp_path: Path) -> None:
+    app = typer.Typer()
+    app.command()(experiment_command)
+    path = tmp_path / "broken.yaml"
+    path.write_text("name: [unclosed\n")
+    result = CliRunner().invoke(app, [str(path), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert "broken.yaml" in result.output and "Traceback" not in result.output
