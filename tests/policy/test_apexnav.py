@@ -419,7 +419,10 @@ def test_agent_approaches_suspicious_object_only_without_frontiers() -> None:
     agent = _agent([])
     agent.reset("sofa")
     agent.objects.add_view(
-        [ObjectObservation("sofa", 0.3, (2.0, 0.0), 0.3)], (0, 0), 0, lambda c: False
+        [ObjectObservation("sofa", 0.3, (2.0, 0.0), 0.3)],
+        (0, 0),
+        0,
+        lambda clusters: np.zeros(len(clusters), dtype=bool),
     )
     belief = ObjectBelief()
     belief.detect("sofa", _points(3), 0.3, VOXEL)
