@@ -21,6 +21,8 @@ app = typer.Typer(
 dataset_app = typer.Typer(help="Build embedded ObjectNav datasets.", no_args_is_help=True)
 app.add_typer(dataset_app, name="dataset")
 app.add_typer(relations_app, name="relations")
+viz_app = typer.Typer(help="Pictures of agents' internals.", no_args_is_help=True)
+app.add_typer(viz_app, name="viz")
 
 console = Console(stderr=True)
 
@@ -199,6 +201,64 @@ def eval_command(
             table.add_row(name, value)
         Console().print(table)
         console.print(f"results: {out_dir}/summary.json, {out_dir}/episodes.jsonl", highlight=False)
+    except SernavError as exc:
+        _fail(exc)
+
+
+@viz_app.command("fields")
+def viz_fields(
+    dataset: Annotated[str, typer.Option(help="Dataset name, dataset YAML or split json.gz.")] = (
+        "hm3d-like"
+    ),
+    split: Annotated[str, typer.Option(help="Split.")] = "val-mini",
+    episode: Annotated[int, typer.Option(help="Episode index in the split.")] = 0,
+    steps: Annotated[str, typer.Option(help="Steps to draw, e.g. 20,60,120.")] = "20,60,120",
+    variant: Annotated[str, typer.Option(help="SER-Nav variant.")] = "full",
+    relations: Annotated[str, typer.Option(help="default | random:SEED | FILE.")] = "default",
+    noise: Annotated[str, typer.Option(help="Noise profile name or YAML.")] = "gdino",
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("out/fields"),
+) -> None:
+    """Activation, inhibition and frontier scores of SER-Nav on the map at chosen steps."""
+    from sernav.experiments.config import EvalConfig
+    from sernav.experiments.runner import EpisodeRunner
+    from sernav.policy.base import Agent
+    from sernav.policy.sernav.agent import SerNavAgent
+    from sernav.sim.env import ObjectNavEnv
+    from sernav.sim.factory import resolve_dataset
+    from sernav.viz.fields import parse_steps, save_fields
+
+    try:
+        wanted = set(parse_steps(steps))
+        cfg = apply_overrides(
+            EvalConfig(),
+            {
+                "dataset": dataset,
+                "split": split,
+                "agent.name": "sernav",
+                "agent.variant": variant,
+                "agent.relations": relations,
+                "perception.noise": noise,
+            },
+        )
+        data = resolve_dataset(cfg.dataset, cfg.split, seed=cfg.dataset_seed)
+        written: list[Path] = []
+
+        def draw(step: int, agent: Agent, env: ObjectNavEnv) -> None:
+            if step in wanted and isinstance(agent, SerNavAgent):
+                ep = env.current_episode
+                title = f"{ep.episode_id}: find {ep.object_category}, step {step} ({agent.phase})"
+                written.append(save_fields(out, agent, step, title))
+
+        runner = EpisodeRunner(cfg, data, notify=notice)
+        record = runner.run(episode, on_step=draw)
+        runner.close()
+        if record.get("error"):
+            raise SernavError(f"episode {episode} failed: {record['error']}")
+        names = ", ".join(p.name for p in written) or "nothing (the episode ended earlier)"
+        console.print(f"wrote {names} to {out}", highlight=False)
+    except ValueError as exc:
+        console.print(f"[red]error:[/red] {exc}", highlight=False)
+        raise typer.Exit(code=2) from None
     except SernavError as exc:
         _fail(exc)
 

@@ -146,3 +146,20 @@ def test_context_through_a_doorway_draws_sernav_into_the_targets_room(tmp_path: 
     labels = sernav.agent.debug_state().extras["cluster_labels"]
     assert {"sink", "bathtub"} <= set(labels)
     assert no_activation.first_step_where(in_bedroom) is not None
+
+
+def test_fields_picture_shows_the_context_activation(tmp_path: Path) -> None:
+    from sernav.viz.agent_map import MapCrop
+    from sernav.viz.fields import field_rasters, parse_steps, save_fields
+
+    run = _doorway(tmp_path / "s", "sernav")
+    agent = run.agent
+    crop = MapCrop.around(agent.nav, [])
+    act, inh = field_rasters(agent, crop)
+    assert act.shape == (crop.r1 - crop.r0, crop.c1 - crop.c0) == inh.shape
+    assert float(act.max()) > 0.0  # the target and the sink/bathtub hypotheses activate
+    png = save_fields(tmp_path / "fields", agent, 42, "doorway")
+    assert png.name == "fields_step042.png" and png.stat().st_size > 1000
+    assert parse_steps("60, 20,20") == [20, 60]
+    with pytest.raises(ValueError, match="--steps"):
+        parse_steps("a,b")

@@ -31,6 +31,7 @@ from sernav.experiments.perception_setup import PerceptionSetup
 from sernav.experiments.store import ResultsStore
 from sernav.experiments.summary import summarize
 from sernav.experiments.taxonomy import classify_outcome
+from sernav.policy.base import Agent
 from sernav.policy.navigation import NavigationAgent
 from sernav.policy.registry import SensorSpec, build_agent
 from sernav.sim.dataset import ObjectNavDataset
@@ -39,6 +40,9 @@ from sernav.sim.factory import resolve_dataset
 from sernav.types import AGENT_OBSERVATION_KEYS, Observations
 
 ProgressFn = Callable[[int, int], None]
+#: ``on_step(step, agent, env)``: called after the agent chose its action for ``step``
+#: (for pictures and tools such as ``sernav viz fields``; it must not change anything).
+StepHook = Callable[[int, Agent, ObjectNavEnv], None]
 
 
 def agent_view(obs: Observations) -> Observations:
@@ -69,7 +73,7 @@ class EpisodeRunner:
     def close(self) -> None:
         self._env.close()
 
-    def run(self, index: int) -> dict[str, Any]:
+    def run(self, index: int, on_step: StepHook | None = None) -> dict[str, Any]:
         ep = self.dataset.episodes[index]
         record: dict[str, Any] = {
             "key": ep.episode_id,
@@ -98,6 +102,8 @@ class EpisodeRunner:
             while not env.episode_over:
                 rgb = obs["rgb"]
                 action = agent.act(agent_view(obs))
+                if on_step is not None:
+                    on_step(env.elapsed_steps, agent, env)
                 if frames is not None:
                     from sernav.viz.episode import video_frame
 
