@@ -8,6 +8,7 @@ from sernav.errors import ConfigError
 from sernav.geometry import CameraIntrinsics
 from sernav.policy.base import Agent, Perception
 from sernav.policy.config import AgentConfig
+from sernav.policy.apexnav import ApexNavAgent, ApexNavParams
 from sernav.policy.frontier import FrontierAgent
 from sernav.policy.navigation import NavigationParams
 from sernav.policy.sernav.agent import SerNavAgent, SerNavAgentParams
@@ -15,7 +16,7 @@ from sernav.policy.sernav.decision import SerNavParams
 from sernav.policy.sernav.relations import load_relations
 from sernav.policy.vlfm import VlfmAgent, VlfmParams
 
-AGENTS = ("frontier", "vlfm", "sernav")
+AGENTS = ("frontier", "vlfm", "apexnav", "sernav")
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,8 @@ def build_agent(
         return FrontierAgent(perception, intr, params, lo, hi)
     if config.name == "vlfm":
         return VlfmAgent(perception, intr, params, VlfmParams(), lo, hi)
+    if config.name == "apexnav":
+        return ApexNavAgent(perception, intr, params, ApexNavParams(), lo, hi, vocabulary)
     if config.name == "sernav":
         relations = load_relations(config.relations, vocabulary)
         decision = SerNavParams(radius=config.radius, theta=config.theta)
