@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 from sernav.errors import ConfigError
 from sernav.geometry import CameraIntrinsics
+from sernav.policy.apexnav import ApexNavAgent, ApexNavParams
 from sernav.policy.base import Agent, Perception
 from sernav.policy.config import AgentConfig
-from sernav.policy.apexnav import ApexNavAgent, ApexNavParams
 from sernav.policy.frontier import FrontierAgent
 from sernav.policy.navigation import NavigationParams
 from sernav.policy.sernav.agent import SerNavAgent, SerNavAgentParams
