@@ -1,0 +1,102 @@
+"""``sernav bench``: per-stage median milliseconds per step on a fixed set of episodes.
+
+The command is a plain function; the main CLI registers it with
+``app.command("bench")(bench_command)``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+
+from sernav.errors import SernavError
+
+_console = Console(stderr=True)
+_LABELS = {"map_plan": "mapping+frontiers+planning", "total": "total (whole step)"}
+
+
+def bench_command(
+    dataset: Annotated[
+        str | None, typer.Option(help="Dataset name, dataset YAML or split json.gz.")
+    ] = None,
+    split: Annotated[str | None, typer.Option(help="Split (default val-mini).")] = None,
+    agent: Annotated[
+        str | None, typer.Option(help="frontier | vlfm | apexnav | sernav (default sernav).")
+    ] = None,
+    variant: Annotated[str | None, typer.Option(help="SER-Nav ablation variant.")] = None,
+    noise: Annotated[
+        str | None, typer.Option(help="Noise profile name or YAML (default gdino).")
+    ] = None,
+    episodes: Annotated[
+        int, typer.Option(min=1, help="Time the first N episodes of the split.")
+    ] = 3,
+    config: Annotated[Path | None, typer.Option(help="Evaluation config YAML.")] = None,
+    dataset_seed: Annotated[
+        int | None, typer.Option(help="Build the dataset with this seed.")
+    ] = None,
+    seed: Annotated[int | None, typer.Option(help="Run seed (perception noise).")] = None,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print the figures as JSON on stdout.")
+    ] = False,
+) -> None:
+    """Time each stage of the navigation loop (render, perception, mapping, frontiers,
+    planning, decision) per step, in this process; prints median / mean / p90 ms."""
+    from sernav.cli import apply_overrides
+    from sernav.experiments.bench import run_bench
+    from sernav.experiments.config import EvalConfig, load_eval_config
+
+    try:
+        base = load_eval_config(config) if config is not None else EvalConfig()
+        cfg = apply_overrides(
+            base,
+            {
+                "dataset": dataset,
+                "split": split,
+                "episodes": episodes,
+                "dataset_seed": dataset_seed,
+                "seed": seed,
+                "agent.name": agent,
+                "agent.variant": variant,
+                "perception.noise": noise,
+            },
+        )
+        result = run_bench(cfg, notify=_notice)
+        if as_json:
+            print(json.dumps(result.to_json(), indent=2, sort_keys=True))
+        else:
+            _print_table(result.to_json())
+    except SernavError as exc:
+        _console.print(f"[red]error:[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
+        raise typer.Exit(code=2) from None
+
+
+def _notice(message: str) -> None:
+    _console.print(f"[dim]{escape(message)}[/dim]", highlight=False, soft_wrap=True)
+
+
+def _print_table(report: dict[str, Any]) -> None:
+    from rich.table import Table
+
+    setup = report["setup"]
+    width, height = setup["image"]
+    table = Table(
+        title=f"{setup['agent']} | {setup['dataset']} {setup['split']} | noise {setup['noise']}"
+        f" | {width}x{height} {setup['renderer']} | {setup['episodes']} episodes, "
+        f"{report['steps']} steps"
+    )
+    table.add_column("stage")
+    for name in ("median", "mean", "p90"):
+        table.add_column(f"{name} ms/step", justify="right")
+    for stage, stats in report["stages_ms"].items():
+        table.add_row(
+            _LABELS.get(stage, stage),
+            f"{stats['median_ms']:.2f}",
+            f"{stats['mean_ms']:.2f}",
+            f"{stats['p90_ms']:.2f}",
+        )
+    Console().print(table)

@@ -1,0 +1,303 @@
+"""Per-stage timing of the navigation loop (``sernav bench``).
+
+Runs a fixed set of episodes (the first N of a split) in this process, one step at a time,
+and times each stage of each step with thin proxies: the agent's code is unchanged, only
+the objects it calls are wrapped.
+
+Stages (exclusive times: a stage called inside another is subtracted from the outer one):
+
+- ``render``: ``env.step`` (motion and rendering) and publishing the frame to the
+  simulated perception's ground-truth feed;
+- ``perception``: the detector's ``detect`` and the image-text scorer's ``score``;
+- ``mapping``: ``NavigationMap.update`` / ``mark_obstacle`` / ``add_object`` and the
+  agent's lifting of detection masks to object points;
+- ``frontiers``: ``NavigationMap.frontiers`` and ``frontier_values``;
+- ``planning``: ``NavigationMap.plan`` / ``path_costs`` / ``cost_field`` and the path
+  follower (``Controller.next_action`` / ``face``);
+- ``decision``: the decision hooks of :class:`~sernav.policy.navigation.NavigationAgent`
+  (``observe``, ``commit_target``, ``select_frontier``, ``verify`` ...);
+- ``other``: the rest of ``act`` (depth conversion, pose, stuck detection, the loop).
+
+Actions, and so steps and metrics, are those of ``sernav eval`` with the same config:
+the proxies only read the clock.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sernav.experiments.config import EvalConfig
+from sernav.experiments.perception_setup import PerceptionSetup
+from sernav.experiments.runner import agent_view
+from sernav.perception.base import Detection, Detector, SemanticResponse
+from sernav.policy.base import Agent, Perception
+from sernav.policy.navigation import NavigationAgent
+from sernav.policy.registry import SensorSpec, build_agent
+from sernav.sim.dataset import ObjectNavDataset
+from sernav.sim.env import ObjectNavEnv
+from sernav.sim.factory import resolve_dataset
+
+STAGES = ("render", "perception", "mapping", "frontiers", "planning", "decision", "other")
+#: The stages the issue's per-step goal is about (mapping + frontiers + planning).
+MAP_PLAN_STAGES = ("mapping", "frontiers", "planning")
+#: Episodes timed by default: the first three of the split.
+DEFAULT_EPISODES = 3
+
+#: Methods wrapped on each episode's NavigationMap, by stage.
+NAV_MAP_METHODS: dict[str, tuple[str, ...]] = {
+    "mapping": ("update", "mark_obstacle", "add_object"),
+    "frontiers": ("frontiers", "frontier_values"),
+    "planning": ("plan", "path_costs", "cost_field"),
+}
+CONTROLLER_METHODS = ("next_action", "face")
+#: Methods wrapped on a NavigationAgent itself, by stage.
+AGENT_METHODS: dict[str, tuple[str, ...]] = {
+    "mapping": ("_lift",),
+    "decision": (
+        "observe",
+        "_remember_points",
+        "commit_target",
+        "select_frontier",
+        "verify",
+        "on_failed_verification",
+        "on_frontier_reached",
+    ),
+}
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+class StageClock:
+    """Accumulates exclusive time per stage over one step."""
+
+    def __init__(self, clock: Callable[[], float] = time.perf_counter) -> None:
+        self._clock = clock
+        #: Open stages: [name, start, time spent in nested stages].
+        self._open: list[list[Any]] = []
+        self._step: dict[str, float] = {}
+
+    @contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        entry: list[Any] = [name, self._clock(), 0.0]
+        self._open.append(entry)
+        try:
+            yield
+        finally:
+            self._open.pop()
+            elapsed = self._clock() - float(entry[1])
+            self._step[name] = self._step.get(name, 0.0) + elapsed - float(entry[2])
+            if self._open:
+                self._open[-1][2] += elapsed
+
+    def timed(self, name: str, fn: F) -> F:
+        """``fn`` with its calls counted as stage ``name``."""
+
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            with self.stage(name):
+                return fn(*args, **kwargs)
+
+        return wrapper  # type: ignore[return-value]
+
+    def take_step(self) -> dict[str, float]:
+        """Seconds per stage since the previous call (every stage present)."""
+        assert not self._open, "take_step inside an open stage"
+        out = {s: self._step.get(s, 0.0) for s in STAGES}
+        self._step = {}
+        return out
+
+
+@dataclass(frozen=True)
+class TimedDetector:
+    """A detector whose calls count as ``perception``."""
+
+    inner: Detector
+    clock: StageClock
+
+    def detect(
+        self, rgb: NDArray[np.uint8], depth: NDArray[np.floating], labels: Sequence[str]
+    ) -> list[Detection]:
+        with self.clock.stage("perception"):
+            return self.inner.detect(rgb, depth, labels)
+
+
+@dataclass(frozen=True)
+class TimedSemantic:
+    """An image-text scorer whose calls count as ``perception``."""
+
+    inner: SemanticResponse
+    clock: StageClock
+
+    def score(self, rgb: NDArray[np.uint8], target: str) -> float:
+        with self.clock.stage("perception"):
+            return self.inner.score(rgb, target)
+
+
+def _wrap_methods(obj: object, names: Sequence[str], stage: str, clock: StageClock) -> None:
+    for name in names:
+        fn = getattr(obj, name, None)
+        if callable(fn):
+            setattr(obj, name, clock.timed(stage, fn))
+
+
+def instrument_agent(agent: Agent, clock: StageClock) -> None:
+    """Install the timing proxies on an agent's maps, path follower and hooks (call after
+    ``reset``: the maps are per episode). Agents that are not NavigationAgents are timed
+    as perception + other."""
+    if not isinstance(agent, NavigationAgent):
+        return
+    for stage, names in NAV_MAP_METHODS.items():
+        _wrap_methods(agent.nav, names, stage, clock)
+    _wrap_methods(agent.controller, CONTROLLER_METHODS, "planning", clock)
+    for stage, names in AGENT_METHODS.items():
+        _wrap_methods(agent, names, stage, clock)
+
+
+@dataclass(frozen=True)
+class StageStats:
+    median_ms: float
+    mean_ms: float
+    p90_ms: float
+
+    @staticmethod
+    def of(seconds: Sequence[float]) -> StageStats:
+        ms = np.asarray(seconds, dtype=np.float64) * 1000.0
+        if ms.size == 0:
+            return StageStats(0.0, 0.0, 0.0)
+        return StageStats(
+            median_ms=float(np.median(ms)),
+            mean_ms=float(ms.mean()),
+            p90_ms=float(np.percentile(ms, 90)),
+        )
+
+
+@dataclass(frozen=True)
+class BenchEpisode:
+    episode_id: str
+    object_category: str
+    steps: int
+    success: float
+    spl: float
+
+
+@dataclass
+class BenchResult:
+    """Per-step stage times of a bench run and what was run."""
+
+    setup: dict[str, Any]
+    episodes: list[BenchEpisode]
+    #: Seconds per stage, one dict per step (all episodes, in order).
+    samples: list[dict[str, float]] = field(default_factory=list)
+
+    @property
+    def steps(self) -> int:
+        return len(self.samples)
+
+    def stats(self) -> dict[str, StageStats]:
+        """Per-stage statistics over steps, plus ``map_plan`` (mapping + frontiers +
+        planning of the same step) and ``total`` (the whole step)."""
+        out = {s: StageStats.of([x[s] for x in self.samples]) for s in STAGES}
+        out["map_plan"] = StageStats.of([sum(x[s] for s in MAP_PLAN_STAGES) for x in self.samples])
+        out["total"] = StageStats.of([sum(x.values()) for x in self.samples])
+        return out
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "setup": self.setup,
+            "steps": self.steps,
+            "episodes": [vars(e) for e in self.episodes],
+            "stages_ms": {k: vars(v) for k, v in self.stats().items()},
+        }
+
+
+def sensor_spec(config: EvalConfig) -> SensorSpec:
+    env_cfg = config.env
+    return SensorSpec(
+        intrinsics=env_cfg.intrinsics,
+        min_depth=env_cfg.min_depth,
+        max_depth=env_cfg.max_depth,
+        camera_height=env_cfg.camera_height,
+    )
+
+
+def run_bench(
+    config: EvalConfig,
+    notify: Callable[[str], None] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> BenchResult:
+    """Time the first ``config.episodes`` (default 3) episodes of the split, step by step,
+    in this process (``workers`` and the picture options are ignored)."""
+    data = resolve_dataset(config.dataset, config.split, seed=config.dataset_seed)
+    dataset = ObjectNavDataset.load(data.root / data.split / f"{data.split}.json.gz")
+    wanted = DEFAULT_EPISODES if config.episodes is None else config.episodes
+    count = min(wanted, len(dataset.episodes))
+    bench = _Bench(config, dataset, ObjectNavEnv(dataset, config=config.env, notify=notify))
+    result = BenchResult(setup={}, episodes=[])
+    try:
+        for index in range(count):
+            if progress is not None:
+                progress(index, count)
+            result.episodes.append(bench.episode(index, result.samples))
+        result.setup = {
+            "dataset": config.dataset,
+            "split": config.split,
+            "agent": config.agent.name,
+            "variant": config.agent.variant,
+            "noise": config.perception.noise,
+            "noise_scale": config.perception.noise_scale,
+            "image": [config.env.width, config.env.height],
+            "renderer": bench.env.renderer_backend,
+            "episodes": count,
+        }
+    finally:
+        bench.env.close()
+    if progress is not None:
+        progress(count, count)
+    return result
+
+
+class _Bench:
+    """One env, one perception and one clock: runs episodes the way the runner does."""
+
+    def __init__(self, config: EvalConfig, dataset: ObjectNavDataset, env: ObjectNavEnv) -> None:
+        self.config = config
+        self.dataset = dataset
+        self.env = env
+        self.clock = StageClock()
+        self.perception = PerceptionSetup(config.perception, config.seed)
+        self.bundle = Perception(
+            detector=TimedDetector(self.perception.bundle.detector, self.clock),
+            semantic=TimedSemantic(self.perception.bundle.semantic, self.clock),
+        )
+        self.sensors = sensor_spec(config)
+
+    def episode(self, index: int, samples: list[dict[str, float]]) -> BenchEpisode:
+        env, clock = self.env, self.clock
+        ep = self.dataset.episodes[index]
+        obs = env.reset(episode_index=index)
+        agent = build_agent(self.config.agent, self.bundle, self.sensors, self.dataset.vocabulary)
+        self.perception.publish(obs, env)
+        agent.reset(ep.object_category)
+        instrument_agent(agent, clock)
+        clock.take_step()  # drop what construction and reset did
+        while not env.episode_over:
+            with clock.stage("other"):
+                action = agent.act(agent_view(obs))
+            with clock.stage("render"):
+                obs = env.step(action)
+                self.perception.publish(obs, env)
+            samples.append(clock.take_step())
+        metrics = env.get_metrics()
+        return BenchEpisode(
+            episode_id=ep.episode_id,
+            object_category=ep.object_category,
+            steps=env.elapsed_steps,
+            success=float(metrics["success"]),
+            spl=float(metrics["spl"]),
+        )
