@@ -111,3 +111,23 @@ def test_interrupted_experiment_resumes_without_repeating(
     more = run_experiment(exp, out, episodes=3)  # asking for more extends the cells
     assert more.new_episodes == 2
     assert all(s.n == 3 for s in more.summaries)
+
+
+def test_a_worker_without_the_split_file_builds_the_dataset_itself(tmp_path: Path) -> None:
+    """As on another node of a Ray cluster: same record from the worker's own cache build."""
+    from sernav.experiments.harness.cells import expand_cells
+    from sernav.experiments.harness.worker import CellTask, CellWorker
+    from sernav.sim.factory import resolve_dataset
+
+    cell = expand_cells(small_experiment(tmp_path))[0]
+    data = resolve_dataset("hm3d-like", "val-mini")
+    here = str(data.root / data.split / f"{data.split}.json.gz")
+    elsewhere = str(tmp_path / "not-on-this-node" / "val-mini.json.gz")
+    local, remote = CellWorker(), CellWorker()
+    try:
+        a = local.run(CellTask(cell.id, cell.config.model_dump_json(), here, 0))
+        b = remote.run(CellTask(cell.id, cell.config.model_dump_json(), elsewhere, 0))
+    finally:
+        local.close()
+        remote.close()
+    assert comparable([a]) == comparable([b])

@@ -11,6 +11,7 @@ from sernav.experiments.config import EvalConfig
 from sernav.experiments.harness.cells import episode_key
 from sernav.experiments.runner import EpisodeRunner
 from sernav.sim.dataset import ObjectNavDataset
+from sernav.sim.factory import resolve_dataset
 
 #: Runners (env + renderer + perception) a worker keeps for the cells it ran last.
 RUNNER_CACHE = 4
@@ -22,6 +23,8 @@ class CellTask:
 
     cell_id: str
     config_json: str
+    #: The split file as the calling machine built it; a worker on another machine that
+    #: lacks it builds the named dataset into its own cache instead (deterministically).
     split_file: str
     index: int
 
@@ -56,11 +59,16 @@ class CellWorker:
         if runner is not None:
             self._runners.move_to_end(task.cell_id)
             return runner
+        config = EvalConfig.model_validate_json(task.config_json)
         data = self._datasets.get(task.split_file)
         if data is None:
-            data = ObjectNavDataset.load(Path(task.split_file))
+            path = Path(task.split_file)
+            if path.is_file():
+                data = ObjectNavDataset.load(path)
+            else:
+                data = resolve_dataset(config.dataset, config.split, seed=config.dataset_seed)
             self._datasets[task.split_file] = data
-        runner = EpisodeRunner(EvalConfig.model_validate_json(task.config_json), data)
+        runner = EpisodeRunner(config, data)
         self._runners[task.cell_id] = runner
         while len(self._runners) > self._cache_size:
             _, old = self._runners.popitem(last=False)
