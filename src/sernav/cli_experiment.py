@@ -60,7 +60,7 @@ def experiment_command(
             raise _usage(f"--episodes {episodes}: need at least one episode")
         experiment = Experiment.load(config)
         spec = experiment.spec
-        pins = dict(parse_pin(p) for p in pin or [])
+        pins = dict(_cwd_relative(parse_pin(p)) for p in pin or [])
         with Progress(
             "[progress.description]{task.description}",
             BarColumn(),
@@ -105,6 +105,17 @@ def experiment_command(
     except SernavError as exc:
         _console.print(f"[red]error:[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
         raise typer.Exit(code=2) from None
+
+
+def _cwd_relative(pin: tuple[str, object]) -> tuple[str, object]:
+    """A file named on the command line is relative to the current folder (in the config
+    file, relative paths point from the config's folder)."""
+    from sernav.experiments.harness.axes import FILE_AXES, looks_like_file
+
+    name, value = pin
+    if name in FILE_AXES and isinstance(value, str) and looks_like_file(value):
+        return name, str(Path(value).resolve())
+    return pin
 
 
 def _usage(message: str) -> SernavError:
