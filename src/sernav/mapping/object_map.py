@@ -68,15 +68,31 @@ def remove_radius_outliers(points: FloatArray, radius: float, min_neighbors: int
 def largest_cluster(points: FloatArray, eps: float) -> FloatArray:
     """Points of the largest single-linkage cluster (links shorter than ``eps``).
 
+    Linking runs on occupied voxels of side ``eps / 2`` rather than on the points: any two
+    points of one voxel are closer than ``eps`` (its diagonal is 0.87 ``eps``), so they are
+    linked anyway, and two voxels are linked when their centres are within ``eps``. A dense
+    mask of 2000 points becomes a few hundred voxels, which keeps the pair search small.
     Ties go to the cluster holding the earliest point, so the result is deterministic.
     """
     n = points.shape[0]
     if n <= 1:
         return points
-    pairs = cKDTree(points).query_pairs(eps, output_type="ndarray")
-    graph = coo_matrix((np.ones(pairs.shape[0]), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
-    best = int(np.argmax(np.bincount(labels)))
+    side = 0.5 * eps
+    keys = np.floor(points / side).astype(np.int64)
+    uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    m = uniq.shape[0]
+    if m == 1:
+        return points
+    centres = (uniq.astype(np.float64) + 0.5) * side
+    pairs = cKDTree(centres).query_pairs(eps, output_type="ndarray")
+    graph = coo_matrix((np.ones(pairs.shape[0]), (pairs[:, 0], pairs[:, 1])), shape=(m, m))
+    _, voxel_labels = connected_components(graph, directed=False)
+    labels = voxel_labels[inverse]
+    counts = np.bincount(labels)
+    top = counts.max()
+    # Among the largest clusters, the one holding the earliest point.
+    best = int(labels[np.flatnonzero(counts[labels] == top)[0]])
     return np.asarray(points[labels == best])
 
 
