@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import Annotated, Any
@@ -128,14 +129,18 @@ def eval_command(
         float | None, typer.Option(help="Global noise scale (0 = oracle).")
     ] = None,
     episodes: Annotated[int | None, typer.Option(help="Only the first N episodes.")] = None,
-    workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="Worker processes (default: one per CPU core).")
+    ] = None,
     out: Annotated[Path | None, typer.Option(help="Results folder (resumes if present).")] = None,
     config: Annotated[Path | None, typer.Option(help="Evaluation config YAML.")] = None,
     dataset_seed: Annotated[
         int | None, typer.Option(help="Build the dataset with this seed.")
     ] = None,
     seed: Annotated[int | None, typer.Option(help="Run seed (perception noise).")] = None,
-    save_viz: Annotated[bool, typer.Option("--save-viz", help="Top-down PNG per episode.")] = False,
+    save_viz: Annotated[
+        bool, typer.Option("--save-viz/--no-save-viz", help="Top-down PNG per episode.")
+    ] = True,
     video: Annotated[bool, typer.Option("--video", help="Also an episode GIF/MP4.")] = False,
 ) -> None:
     """Evaluate an agent on the embedded benchmark; prints SR / SPL / SoftSPL."""
@@ -154,10 +159,11 @@ def eval_command(
                 "dataset": dataset,
                 "split": split,
                 "episodes": episodes,
-                "workers": workers,
+                # Results do not depend on the number of workers, so use every core.
+                "workers": workers if workers is not None or config else os.cpu_count() or 1,
                 "dataset_seed": dataset_seed,
                 "seed": seed,
-                "save_viz": save_viz or None,
+                "save_viz": save_viz,
                 "video": video or None,
                 "agent.name": agent,
                 "agent.variant": variant,
