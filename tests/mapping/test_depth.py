@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 from tests.mapping.synthetic import CAMERA_HEIGHT, HABITAT, render_depth
 
 from sernav.errors import EpisodeError
@@ -39,9 +40,27 @@ def test_denormalize_inverts_env_normalisation(metres: float) -> None:
         assert got == 0.0
 
 
+@given(
+    arrays(
+        np.float32,
+        st.tuples(st.integers(1, 40), st.integers(1, 40)),
+        elements=st.floats(-1.0, 1.0, width=32),
+    ),
+    st.floats(0.0, 1.0),
+    st.floats(1.5, 10.0),
+)
+def test_denormalize_matches_the_formula(obs: np.ndarray, lo: float, hi: float) -> None:
+    got = denormalize_depth(obs, lo, hi)
+    want = np.where(obs > 0.0, lo + obs.astype(np.float64) * (hi - lo), 0.0)
+    assert got.dtype == np.float32 and got.shape == obs.shape
+    np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-5)
+
+
 def test_denormalize_rejects_nan_and_bad_shape() -> None:
     with pytest.raises(EpisodeError, match="non-finite"):
         denormalize_depth(np.array([[np.nan, 0.2]]))
+    with pytest.raises(EpisodeError, match="2 non-finite"):
+        denormalize_depth(np.array([[np.inf, 0.2], [0.1, -np.inf]], dtype=np.float32))
     with pytest.raises(EpisodeError, match="shape"):
         denormalize_depth(np.zeros((2, 2, 3)))
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
@@ -44,11 +45,17 @@ def denormalize_depth(
         raise EpisodeError(
             f"observation 'depth': expected shape (H, W) or (H, W, 1), got {d.shape}"
         )
-    if not bool(np.isfinite(d).all()):
+    d = np.ascontiguousarray(d)
+    finite, _ = cv2.checkRange(d)
+    if not finite:
         bad = int((~np.isfinite(d)).sum())
         raise EpisodeError(f"observation 'depth': {bad} non-finite values")
-    metres = np.float32(min_depth) + d * np.float32(max_depth - min_depth)
-    return np.where(d > 0.0, metres, np.float32(0.0)).astype(np.float32)
+    # cv2's single-pass kernels (a per-step cost at 640x480): d <= 0 -> 0, else
+    # min + d * (max - min).
+    _, positive = cv2.threshold(d, 0.0, 0.0, cv2.THRESH_TOZERO)
+    _, offset = cv2.threshold(positive, 0.0, float(min_depth), cv2.THRESH_BINARY)
+    metres = cv2.scaleAdd(positive, float(max_depth - min_depth), offset)
+    return np.asarray(metres, dtype=np.float32)
 
 
 @dataclass(frozen=True)
