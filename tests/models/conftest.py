@@ -13,6 +13,17 @@ def _need_transformers() -> None:
     pytest.importorskip("transformers", reason="transformers is not installed (extra 'models')")
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _one_torch_thread() -> None:
+    """One intra-op thread: tiny models gain nothing from more, and on a loaded 2-core
+    machine torch's spinning worker threads slow every small op down many times over."""
+    try:
+        import torch
+    except ImportError:
+        return
+    torch.set_num_threads(1)
+
+
 @pytest.fixture(scope="session")
 def model_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return tmp_path_factory.mktemp("weights")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from sernav.experiments.config import PerceptionConfig
 from sernav.perception.profiles import load_noise_profile
 from sernav.perception.simulated.factory import make_simulated_perception
@@ -17,11 +19,21 @@ class PerceptionSetup:
     With simulated perception the detector and the ITM proxy read the simulator's instance
     ids through a :class:`GroundTruthFeed` that only the runner publishes to. Their noise is
     seeded from ``(seed, episode, step)``, so it does not depend on the order of episodes.
+
+    With ``models`` (a perception YAML, ``sernav eval --perception FILE``) the agent gets the
+    real models it names instead (:mod:`sernav.perception.models`); they read only the
+    agent's rgb, so nothing is published and the noise settings are unused.
     """
 
-    def __init__(self, config: PerceptionConfig, seed: int) -> None:
+    def __init__(self, config: PerceptionConfig, seed: int, models: Path | None = None) -> None:
         self.config = config
         self.feed = GroundTruthFeed()
+        if models is not None:
+            from sernav.perception.models import build_model_perception
+
+            self.simulated = False
+            self.bundle = build_model_perception(Path(models))
+            return
         profile = load_noise_profile(config.noise, config.noise_scale)
         detector, semantic = make_simulated_perception(profile, self.feed, seed)
         self.simulated = True
