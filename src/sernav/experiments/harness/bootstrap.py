@@ -45,15 +45,17 @@ def bootstrap_mean(
     n = int(x.size)
     if n == 0:
         return Estimate(float("nan"), float("nan"), float("nan"), 0)
-    mean = float(x.mean())
-    if n == 1 or float(x.max()) == float(x.min()):
-        return Estimate(mean, mean, mean, n)
+    lo_x, hi_x = float(x.min()), float(x.max())
+    # Clip against floating-point rounding: neither the mean nor the interval leaves
+    # [min, max] (the mean of three equal floats can come out one ulp below them).
+    mean = float(np.clip(x.mean(), lo_x, hi_x))
+    if lo_x == hi_x:
+        return Estimate(lo_x, lo_x, lo_x, n)
     rng = np.random.default_rng(seed)
     idx = rng.integers(0, n, size=(resamples, n))
     means = x[idx].mean(axis=1)
     alpha = (1.0 - confidence) / 2.0
     low, high = np.quantile(means, [alpha, 1.0 - alpha])
-    # Clip against floating-point rounding: the interval never leaves [min, max].
-    lo = float(np.clip(low, x.min(), x.max()))
-    hi = float(np.clip(high, x.min(), x.max()))
+    lo = float(np.clip(low, lo_x, hi_x))
+    hi = float(np.clip(high, lo_x, hi_x))
     return Estimate(mean, min(lo, hi), max(lo, hi), n)
