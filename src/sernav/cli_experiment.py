@@ -37,6 +37,10 @@ def experiment_command(
         str | None,
         typer.Option(help="Ray cluster to join (e.g. auto); default: a local Ray instance."),
     ] = None,
+    report_only: Annotated[
+        bool,
+        typer.Option("--report-only", help="Run nothing; write the report from the store."),
+    ] = False,
     pin: Annotated[
         list[str] | None,
         typer.Option(
@@ -88,6 +92,7 @@ def experiment_command(
                     pins=pins,
                     progress=progress,
                     notify=notify,
+                    report_only=report_only,
                 )
             except KeyboardInterrupt:
                 _console.print(

@@ -97,6 +97,10 @@ def test_interrupted_experiment_resumes_without_repeating(
     assert len(first) == 2
     first_lines = (out / STORE_FILE).read_text().splitlines()
 
+    partial = run_experiment(exp, out, episodes=2, report_only=True)
+    assert partial.new_episodes == 0 and sum(s.n for s in partial.summaries) == 2
+    assert "incomplete (2 to go)" in (partial.report_dir / "report.md").read_text()
+
     outcome = run_experiment(exp, out, episodes=2)
     assert outcome.new_episodes == 2  # only the two missing episodes ran
     lines = (out / STORE_FILE).read_text().splitlines()

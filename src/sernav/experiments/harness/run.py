@@ -61,13 +61,14 @@ def run_experiment(
     pins: Mapping[str, object] | None = None,
     progress: ProgressFn | None = None,
     notify: Callable[[str], None] | None = None,
+    report_only: bool = False,
 ) -> ExperimentOutcome:
     """Run the episodes of ``spec`` missing from ``out_dir`` and write its report.
 
     ``episodes``: only the first N episodes of each cell's split; ``pins``: fix axes or
     config paths in every cell (``{"split": "val-mini", "env.max_episode_steps": 100}``).
     Cells that cannot run (agent not registered yet, relation file missing) are reported
-    as not run, with the reason.
+    as not run, with the reason. ``report_only``: run nothing, report what is on record.
     """
     t0 = time.perf_counter()
     spec = experiment.spec
@@ -88,6 +89,8 @@ def run_experiment(
         for i, ep_id in enumerate(wanted[c.id])
         if episode_key(c.id, ep_id) not in store
     ]
+    if report_only:
+        tasks = []
     total = sum(len(w) for w in wanted.values())
     done = total - len(tasks)
     if progress is not None:
