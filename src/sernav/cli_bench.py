@@ -17,7 +17,7 @@ from rich.markup import escape
 from sernav.errors import SernavError
 
 _console = Console(stderr=True)
-_LABELS = {"map_plan": "mapping+frontiers+planning", "total": "total (whole step)"}
+_LABELS = {"map_plan": "mapping+objects+frontiers+planning", "total": "total (whole step)"}
 
 
 def bench_command(
@@ -44,8 +44,8 @@ def bench_command(
         bool, typer.Option("--json", help="Print the figures as JSON on stdout.")
     ] = False,
 ) -> None:
-    """Time each stage of the navigation loop (render, perception, mapping, frontiers,
-    planning, decision) per step, in this process; prints median / mean / p90 ms."""
+    """Time each stage of the navigation loop (render, perception, mapping, objects,
+    frontiers, planning, decision) per step, in this process; prints median / mean / p90 ms."""
     from sernav.cli import apply_overrides
     from sernav.experiments.bench import run_bench
     from sernav.experiments.config import EvalConfig, load_eval_config

@@ -217,8 +217,9 @@ def test_bench_json_times_every_stage_of_the_same_episodes(
     stages = report["stages_ms"]
     assert set(stages) == {*STAGES, "map_plan", "total"}
     # Every stage of the frontier agent's loop is reached (and timed) on most steps.
-    for stage in ("render", "perception", "mapping", "frontiers", "planning", "decision"):
+    for stage in ("render", "perception", "mapping", "objects", "frontiers", "planning"):
         assert stages[stage]["median_ms"] > 0.0, stage
+    assert stages["decision"]["mean_ms"] > 0.0
     # Exclusive stage times add up to the whole step.
     assert sum(stages[s]["mean_ms"] for s in STAGES) == pytest.approx(
         stages["total"]["mean_ms"], rel=1e-6

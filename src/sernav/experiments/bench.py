@@ -9,8 +9,11 @@ Stages (exclusive times: a stage called inside another is subtracted from the ou
 - ``render``: ``env.step`` (motion and rendering) and publishing the frame to the
   simulated perception's ground-truth feed;
 - ``perception``: the detector's ``detect`` and the image-text scorer's ``score``;
-- ``mapping``: ``NavigationMap.update`` / ``mark_obstacle`` / ``add_object`` and the
-  agent's lifting of detection masks to object points;
+- ``mapping``: ``NavigationMap.update`` / ``mark_obstacle`` (obstacles, explored area,
+  frontier cells, value map);
+- ``objects``: lifting detection masks to object points (mask x depth, outlier removal:
+  the agent's ``_lift`` and ``NavigationMap.add_object``), which grows with the number of
+  detections;
 - ``frontiers``: ``NavigationMap.frontiers`` and ``frontier_values``;
 - ``planning``: ``NavigationMap.plan`` / ``path_costs`` / ``cost_field`` and the path
   follower (``Controller.next_action`` / ``face``);
@@ -44,22 +47,32 @@ from sernav.sim.dataset import ObjectNavDataset
 from sernav.sim.env import ObjectNavEnv
 from sernav.sim.factory import resolve_dataset
 
-STAGES = ("render", "perception", "mapping", "frontiers", "planning", "decision", "other")
-#: The stages the issue's per-step goal is about (mapping + frontiers + planning).
-MAP_PLAN_STAGES = ("mapping", "frontiers", "planning")
+STAGES = (
+    "render",
+    "perception",
+    "mapping",
+    "objects",
+    "frontiers",
+    "planning",
+    "decision",
+    "other",
+)
+#: The stages the issue's per-step goal is about (the maps, frontiers and planning).
+MAP_PLAN_STAGES = ("mapping", "objects", "frontiers", "planning")
 #: Episodes timed by default: the first three of the split.
 DEFAULT_EPISODES = 3
 
 #: Methods wrapped on each episode's NavigationMap, by stage.
 NAV_MAP_METHODS: dict[str, tuple[str, ...]] = {
-    "mapping": ("update", "mark_obstacle", "add_object"),
+    "mapping": ("update", "mark_obstacle"),
+    "objects": ("add_object",),
     "frontiers": ("frontiers", "frontier_values"),
     "planning": ("plan", "path_costs", "cost_field"),
 }
 CONTROLLER_METHODS = ("next_action", "face")
 #: Methods wrapped on a NavigationAgent itself, by stage.
 AGENT_METHODS: dict[str, tuple[str, ...]] = {
-    "mapping": ("_lift",),
+    "objects": ("_lift",),
     "decision": (
         "observe",
         "_remember_points",
@@ -200,8 +213,8 @@ class BenchResult:
         return len(self.samples)
 
     def stats(self) -> dict[str, StageStats]:
-        """Per-stage statistics over steps, plus ``map_plan`` (mapping + frontiers +
-        planning of the same step) and ``total`` (the whole step)."""
+        """Per-stage statistics over steps, plus ``map_plan`` (mapping + objects +
+        frontiers + planning of the same step) and ``total`` (the whole step)."""
         out = {s: StageStats.of([x[s] for x in self.samples]) for s in STAGES}
         out["map_plan"] = StageStats.of([sum(x[s] for s in MAP_PLAN_STAGES) for x in self.samples])
         out["total"] = StageStats.of([sum(x.values()) for x in self.samples])
