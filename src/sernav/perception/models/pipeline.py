@@ -90,6 +90,19 @@ class PaperBoxes:
         return BoxSet.concat(parts)
 
 
+class NoDetector:
+    """Detects nothing (exploration-only runs without detector weights)."""
+
+    def detect(
+        self,
+        rgb: NDArray[np.uint8],
+        depth: NDArray[np.floating],
+        labels: Sequence[str],
+    ) -> list[Detection]:
+        check_depth_metres(depth, check_rgb(rgb))
+        return []
+
+
 class ConstantSemantic:
     """No image-text model: every view scores ``value`` (value maps stay flat)."""
 
