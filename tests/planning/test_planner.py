@@ -217,3 +217,21 @@ def test_unknown_space_far_from_known_cells_is_not_traversable() -> None:
     assert near is not None
     wide = GridPlanner(PlannerConfig(unknown_band_m=5.0))
     assert wide.plan(blocked, unknown, SPEC, start, goal) is not None
+
+
+def test_blocked_start_snaps_to_the_side_that_reaches_the_goal() -> None:
+    """The nearest free cell is a pocket enclosed by inflation; a farther one leads out."""
+    blocked, unknown = open_grids()
+    blocked[10:30, 10:30] = True  # 0.5 .. 1.5 m
+    blocked[19:21, 19:21] = False  # a 0.1 m pocket at (1.0, 1.0)
+    start, goal = np.array([1.0, 1.12]), np.array([4.0, 4.0])
+    planner = GridPlanner(PlannerConfig(downsample=1))
+    grid = planner.prepare(blocked, unknown, SPEC).level(1)
+    pocket = grid.free_cells_within(start, 0.5)[0]
+    assert 19 <= pocket[0] < 21 and 19 <= pocket[1] < 21  # the nearest is the pocket
+    path = planner.plan(blocked, unknown, SPEC, start, goal)
+    assert path is not None
+    assert float(np.linalg.norm(path.points[1] - start)) <= 0.5
+    assert not (0.95 <= path.points[1][0] <= 1.05 and 0.95 <= path.points[1][1] <= 1.05)
+    costs = planner.path_costs(blocked, unknown, SPEC, start, np.array([goal]))
+    assert math.isfinite(costs[0])

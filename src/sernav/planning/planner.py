@@ -76,6 +76,17 @@ def unknown_beyond(unknown: BoolGrid, band_cells: int) -> BoolGrid:
     return np.asarray(unknown & (cv2.dilate(known, kernel) == 0))
 
 
+def goal_labels(grid: CoarseGrid, goals_xy: FloatArray) -> NDArray[np.int32]:
+    """Component labels of the traversable cells in the 3x3 neighbourhood of each goal (the
+    cells :meth:`CostField.at` reads)."""
+    cells = grid.spec.to_cell(np.asarray(goals_xy, dtype=np.float64).reshape(-1, 2))
+    offsets = np.array([(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)], dtype=np.int64)
+    around = (cells[:, None, :] + offsets[None, :, :]).reshape(-1, 2)
+    around = around[grid.spec.contains(around)]
+    labels = grid.labels[around[:, 0], around[:, 1]]
+    return np.asarray(np.unique(labels[labels > 0]), dtype=np.int32)
+
+
 PlanStatus = Literal["found", "unreachable", "budget", "no_start", "no_goal"]
 
 
@@ -222,15 +233,30 @@ class GridPlanner:
         return PlanningGrids(blocked, unknown, spec, self.config)
 
     def _start_cell(
-        self, grid: CoarseGrid, start_xy: FloatArray
+        self, grid: CoarseGrid, start_xy: FloatArray, wanted: NDArray[np.int32] | None = None
     ) -> tuple[tuple[int, int], bool] | None:
-        """Start cell and whether it was snapped (the start's own cell is blocked)."""
+        """Start cell and whether it was snapped (moved off the start's own cell).
+
+        Candidates are the start's own cell, when traversable, then the traversable cells
+        within ``start_snap_radius_m``, nearest first. With ``wanted`` (component labels
+        that hold a goal) the first candidate in one of them is taken, so an agent squeezed
+        into a pocket of the inflated map snaps to the side it can leave by; else the first.
+        """
         r, c = grid.cell_of(start_xy)
         h, w = grid.codes.shape
-        if 0 <= r < h and 0 <= c < w and grid.codes[r, c] != BLOCKED:
-            return (r, c), False
+        own = np.array([[r, c]], dtype=np.int64)
+        if not (0 <= r < h and 0 <= c < w and grid.codes[r, c] != BLOCKED):
+            own = own[:0]
         near = grid.free_cells_within(start_xy, self.config.start_snap_radius_m)
-        return ((int(near[0, 0]), int(near[0, 1])), True) if near.shape[0] else None
+        cands = np.vstack([own, near])
+        if cands.shape[0] == 0:
+            return None
+        k = 0
+        if wanted is not None:
+            hit = np.nonzero(np.isin(grid.labels[cands[:, 0], cands[:, 1]], wanted))[0]
+            k = int(hit[0]) if hit.size else 0
+        cell = (int(cands[k, 0]), int(cands[k, 1]))
+        return cell, cell != (r, c)
 
     # ---------------------------------------------------------------------- paths
 
@@ -279,10 +305,6 @@ class GridPlanner:
         budget: int,
     ) -> tuple[Path | None, PlanStatus]:
         """One A* query on one planning grid."""
-        snapped = self._start_cell(grid, start_xy)
-        if snapped is None:
-            return None, "no_start"
-        start, moved = snapped
         # A goal disc at least half a cell wide, so a goal point always has a cell.
         radius = max(goal_radius, 0.5 * grid.spec.resolution)
         goals = grid.free_cells_within(goal_xy, radius)
@@ -292,6 +314,10 @@ class GridPlanner:
         if goals.shape[0] == 0:
             return None, "no_goal"
         labels = grid.labels
+        snapped = self._start_cell(grid, start_xy, labels[goals[:, 0], goals[:, 1]])
+        if snapped is None:
+            return None, "no_start"
+        start, moved = snapped
         goals = goals[labels[goals[:, 0], goals[:, 1]] == labels[start]]
         if goals.shape[0] == 0:
             return None, "unreachable"
@@ -357,20 +383,25 @@ class GridPlanner:
             if not bool(todo.any()):
                 break
             grid = grids.level(factor)
+            wanted = goal_labels(grid, goals[todo])
             if factor != grids.factors[0]:
-                todo &= self._same_component(grid, start_xy, goals)
+                todo &= self._same_component(grid, start_xy, goals, wanted)
                 if not bool(todo.any()):
                     break
-            field = self._field(grid, start_xy)
+            field = self._field(grid, start_xy, wanted)
             if field is not None:
                 costs[todo] = field.at(goals[todo], self.config.goal_snap_radius_m)
         return costs
 
     def _same_component(
-        self, grid: CoarseGrid, start_xy: FloatArray, goals: FloatArray
+        self,
+        grid: CoarseGrid,
+        start_xy: FloatArray,
+        goals: FloatArray,
+        wanted: NDArray[np.int32] | None = None,
     ) -> NDArray[np.bool_]:
         """Which goals lie in a traversable cell of the start's component."""
-        snapped = self._start_cell(grid, start_xy)
+        snapped = self._start_cell(grid, start_xy, wanted)
         if snapped is None:
             return np.zeros(goals.shape[0], dtype=bool)
         cells = grid.spec.to_cell(goals)
@@ -383,9 +414,11 @@ class GridPlanner:
         )
         return same
 
-    def _field(self, grid: CoarseGrid, start_xy: FloatArray) -> CostField | None:
+    def _field(
+        self, grid: CoarseGrid, start_xy: FloatArray, wanted: NDArray[np.int32] | None = None
+    ) -> CostField | None:
         start_xy = np.asarray(start_xy, dtype=np.float64).reshape(2)
-        snapped = self._start_cell(grid, start_xy)
+        snapped = self._start_cell(grid, start_xy, wanted)
         if snapped is None:
             return None
         start = snapped[0]
