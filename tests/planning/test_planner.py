@@ -235,3 +235,18 @@ def test_blocked_start_snaps_to_the_side_that_reaches_the_goal() -> None:
     assert not (0.95 <= path.points[1][0] <= 1.05 and 0.95 <= path.points[1][1] <= 1.05)
     costs = planner.path_costs(blocked, unknown, SPEC, start, np.array([goal]))
     assert math.isfinite(costs[0])
+
+
+def test_isolated_start_gives_unreachable_costs_not_an_error() -> None:
+    # The start's coarse cell has no traversable neighbour (fast marching would find no
+    # zero contour): every goal is unreachable.
+    spec = GridSpec(origin=(0.0, 0.0), resolution=0.05, shape=(40, 40))
+    blocked = np.ones((40, 40), dtype=bool)
+    blocked[10:12, 10:12] = False
+    blocked[30:38, 30:38] = False
+    unknown = np.zeros((40, 40), dtype=bool)
+    planner = GridPlanner(PlannerConfig())
+    start = spec.to_point(np.array([[10, 10]]))[0]
+    goal = spec.to_point(np.array([[34, 34]]))[0]
+    costs = planner.path_costs(blocked, unknown, spec, start, goal.reshape(1, 2))
+    assert costs.shape == (1,) and np.isinf(costs[0])

@@ -428,7 +428,9 @@ class GridPlanner:
         speed = 1.0 / np.asarray(self.cost_per_code)[grid.codes]
         res = grid.spec.resolution
         phi_m = np.ma.MaskedArray(phi, mask=~traversable)
-        if int(traversable.sum()) < 2:
+        if not _has_traversable_neighbour(traversable, start):
+            # An isolated start cell: nothing is reachable (and fast marching would find
+            # no zero contour to start from).
             cost = np.full(grid.codes.shape, np.inf)
         else:
             t = skfmm.travel_time(phi_m, speed, dx=res, order=1)
@@ -438,3 +440,14 @@ class GridPlanner:
         cost[start] = 0.0
         cost[~traversable] = np.inf
         return CostField(grid=grid, cost=np.asarray(cost, dtype=np.float64))
+
+
+def _has_traversable_neighbour(traversable: NDArray[np.bool_], cell: tuple[int, int]) -> bool:
+    """Whether a 4-neighbour of ``cell`` is traversable."""
+    r, c = cell
+    rows, cols = traversable.shape
+    for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+        rr, cc = r + dr, c + dc
+        if 0 <= rr < rows and 0 <= cc < cols and bool(traversable[rr, cc]):
+            return True
+    return False
