@@ -166,6 +166,64 @@ def test_killed_run_resumes_without_losing_or_repeating(
     assert summary["num_episodes"] == EPISODES
 
 
+def children_of(pid: int) -> set[int]:
+    """Ids of the live processes whose parent is ``pid`` (Linux /proc)."""
+    out: set[int] = set()
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat.rsplit(")", 1)[1].split()
+        if int(fields[1]) == pid and fields[0] != "Z":
+            out.add(int(entry.name))
+    return out
+
+
+def alive(pid: int) -> bool:
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+@pytest.mark.xfail(
+    strict=True,
+    reason="pool workers of a SIGKILLed run wait forever: the runner's worker initializer "
+    "needs a parent-death watch",
+)
+def test_pool_workers_exit_when_the_run_is_killed(
+    small_config: tuple[Path, EvalConfig], tmp_path: Path
+) -> None:
+    config_path, _ = small_config
+    out = tmp_path / "orphans"
+    proc = subprocess.Popen(
+        eval_command(config_path, out, workers=2),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + 240.0
+        while complete_lines(out / "episodes.jsonl") == 0:
+            assert proc.poll() is None and time.monotonic() < deadline
+            time.sleep(0.01)
+        workers = children_of(proc.pid)
+        assert len(workers) >= 2
+        proc.kill()  # the run only, as `kill -9 PID` would
+        proc.wait()
+        deadline = time.monotonic() + 15.0
+        while any(alive(p) for p in workers) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert not [p for p in workers if alive(p)]
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)  # whatever is left of the session
+
+
 def test_torn_last_line_is_repaired_and_its_episode_run_again(
     small_config: tuple[Path, EvalConfig],
     reference: tuple[Path, dict[str, dict[str, Any]]],
