@@ -28,11 +28,11 @@ Pose = tuple[tuple[float, float, float], float, float]
 
 
 def generated_geometry(seed: int) -> tuple[str, RenderGeometry, tuple[float, float, float, float]]:
-    from sernav.sim import generator
     from sernav.sim.catalog import load_catalog
+    from sernav.sim.generator import HouseGenConfig, generate_house
     from sernav.sim.scene import Scene
 
-    house = generator.generate_house(seed=seed)  # type: ignore[attr-defined]
+    house = generate_house(HouseGenConfig(), seed, f"bench_{seed}")
     scene = Scene(house, load_catalog())
     return f"generated house {house.id}", scene.geometry, house.bounds()
 

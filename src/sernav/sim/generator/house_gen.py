@@ -19,7 +19,7 @@ from sernav.sim.house import Door, House, Room
 
 #: Names the generator's output; bumped whenever the same (config, seed) gives other houses,
 #: so dataset caches keyed by it are rebuilt.
-GENERATOR_NAME = "sernav-procedural-v2"
+GENERATOR_NAME = "sernav-procedural-v3"
 
 
 def generate_house(
