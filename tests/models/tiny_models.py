@@ -25,7 +25,13 @@ def _bert_vocab(path: Path) -> Path:
     return path
 
 
-def grounding_dino(root: Path, seed: int = 0) -> Path:
+def grounding_dino(
+    root: Path,
+    seed: int = 0,
+    shortest_edge: int = 96,
+    longest_edge: int = 160,
+    num_queries: int = 30,
+) -> Path:
     import torch
     from transformers import (
         BertTokenizer,
@@ -46,7 +52,7 @@ def grounding_dino(root: Path, seed: int = 0) -> Path:
         decoder_ffn_dim=32,
         encoder_attention_heads=2,
         decoder_attention_heads=2,
-        num_queries=30,
+        num_queries=num_queries,
         num_feature_levels=2,
         encoder_n_points=2,
         decoder_n_points=2,
@@ -70,7 +76,9 @@ def grounding_dino(root: Path, seed: int = 0) -> Path:
     )
     torch.manual_seed(seed)
     GroundingDinoForObjectDetection(cfg).eval().save_pretrained(out)
-    image = GroundingDinoImageProcessorPil(size={"shortest_edge": 96, "longest_edge": 160})
+    image = GroundingDinoImageProcessorPil(
+        size={"shortest_edge": shortest_edge, "longest_edge": longest_edge}
+    )
     GroundingDinoProcessor(image_processor=image, tokenizer=tok).save_pretrained(out)
     return out
 
@@ -87,7 +95,7 @@ def _clip_tokenizer(root: Path):  # type: ignore[no-untyped-def]
     return CLIPTokenizer(str(root / "clip-vocab.json"), str(root / "clip-merges.txt")), vocab
 
 
-def owlv2(root: Path, seed: int = 0) -> Path:
+def owlv2(root: Path, seed: int = 0, image_size: int = 64) -> Path:
     import torch
     from transformers import (
         Owlv2Config,
@@ -115,19 +123,19 @@ def owlv2(root: Path, seed: int = 0) -> Path:
         "intermediate_size": 37,
         "num_hidden_layers": 1,
         "num_attention_heads": 2,
-        "image_size": 64,
+        "image_size": image_size,
         "patch_size": 16,
     }
     # projection_dim must equal the text hidden size for the detection head.
     cfg = Owlv2Config(text_config=text, vision_config=vision, projection_dim=32)
     torch.manual_seed(seed)
     Owlv2ForObjectDetection(cfg).eval().save_pretrained(out)
-    image = Owlv2ImageProcessorPil(size={"height": 64, "width": 64})
+    image = Owlv2ImageProcessorPil(size={"height": image_size, "width": image_size})
     Owlv2Processor(image_processor=image, tokenizer=tok).save_pretrained(out)
     return out
 
 
-def blip2_itm(root: Path, seed: int = 0) -> Path:
+def blip2_itm(root: Path, seed: int = 0, image_size: int = 32) -> Path:
     import torch
     from transformers import (
         BertTokenizer,
@@ -146,7 +154,7 @@ def blip2_itm(root: Path, seed: int = 0) -> Path:
             "intermediate_size": 37,
             "num_hidden_layers": 1,
             "num_attention_heads": 2,
-            "image_size": 32,
+            "image_size": image_size,
             "patch_size": 8,
         },
         qformer_config={
@@ -163,7 +171,7 @@ def blip2_itm(root: Path, seed: int = 0) -> Path:
     )
     torch.manual_seed(seed)
     Blip2ForImageTextRetrieval(cfg).eval().save_pretrained(out)
-    image = BlipImageProcessorPil(size={"height": 32, "width": 32})
+    image = BlipImageProcessorPil(size={"height": image_size, "width": image_size})
     Blip2Processor(image_processor=image, tokenizer=tok, num_query_tokens=None).save_pretrained(out)
     return out
 

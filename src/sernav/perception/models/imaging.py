@@ -2,8 +2,8 @@
 
 The transformers image processors resize with PIL or scipy and normalise in several numpy
 passes (about 50 ms per 640x480 frame for GroundingDINO's 800x1066 input). These functions
-do the same resize (bilinear, half-pixel centres) and normalisation in two OpenCV calls
-(``cv2.resize`` and ``cv2.dnn.blobFromImageWithParams``);
+do the same resize (bilinear, half-pixel centres) and normalisation with a few OpenCV calls
+(``cv2.resize``, ``cv2.split``, ``cv2.addWeighted`` into the output planes);
 tests compare them with the transformers processors on the same images.
 """
 
@@ -57,16 +57,26 @@ def resize(rgb: UInt8Image, height: int, width: int, interpolation: str = "bilin
     )
 
 
-def to_blob(rgb: UInt8Image, norm: Normalization) -> FloatArray:
-    """Normalised float32 ``(3, H, W)`` of an ``(H, W, 3)`` uint8 RGB image (one OpenCV call:
-    ``(x - 255 mean) / (255 std)`` per channel, channels first)."""
-    params = cv2.dnn.Image2BlobParams()
-    params.scalefactor = (*(1.0 / (255.0 * s) for s in norm.std), 0.0)
-    params.mean = (*(255.0 * m for m in norm.mean), 0.0)
-    params.ddepth = cv2.CV_32F
-    params.swapRB = False
-    blob: FloatArray = np.asarray(cv2.dnn.blobFromImageWithParams(rgb, params), np.float32)[0]
-    return blob
+def to_blob(rgb: UInt8Image, norm: Normalization, out: FloatArray | None = None) -> FloatArray:
+    """Normalised float32 ``(3, H, W)`` of an ``(H, W, 3)`` uint8 RGB image.
+
+    ``out`` may be a ``(3, H', W')`` buffer with ``H' >= H, W' >= W``: the image goes to its
+    top-left corner, the rest is left alone (padding the caller prepared). One
+    ``cv2.split`` and one ``cv2.addWeighted`` per channel (``x * a + b`` straight into the
+    output plane), about four times faster than ``cv2.dnn.blobFromImage`` on one thread.
+    """
+    h, w = rgb.shape[:2]
+    if out is None:
+        out = np.empty((3, h, w), dtype=np.float32)
+    planes = cv2.split(np.ascontiguousarray(rgb))
+    for c in range(3):
+        scale = 1.0 / (255.0 * norm.std[c])
+        shift = -norm.mean[c] / norm.std[c]
+        plane = out[c, :h, :w]
+        res = cv2.addWeighted(planes[c], scale, planes[c], 0.0, shift, dst=plane, dtype=cv2.CV_32F)
+        if not np.shares_memory(res, plane):  # an OpenCV that cannot write into the view
+            plane[...] = res
+    return out
 
 
 def padding_value(norm: Normalization, raw: float) -> tuple[float, float, float]:
@@ -83,12 +93,9 @@ def padded_blob(
 ) -> FloatArray:
     """``to_blob`` of ``rgb`` in the top-left of a ``(3, height, width)`` padded canvas."""
     h, w = rgb.shape[:2]
-    if (h, w) == (height, width):
-        return to_blob(rgb, norm)
     out = np.empty((3, height, width), dtype=np.float32)
     pad = padding_value(norm, raw_pad)
     for c in range(3):
         out[c, h:, :] = pad[c]
         out[c, :h, w:] = pad[c]
-    out[:, :h, :w] = to_blob(rgb, norm)
-    return out
+    return to_blob(rgb, norm, out)

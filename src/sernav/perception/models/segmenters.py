@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from sernav.perception.base import BoolMask, MaskFactory
 from sernav.perception.models.boxes import FloatArray, box_mask
-from sernav.perception.models.imaging import Normalization, padded_blob, resize
+from sernav.perception.models.imaging import Normalization, resize, to_blob
 from sernav.perception.models.runtime import load_pretrained, local_weights, require, torch_device
 
 
@@ -111,10 +111,11 @@ class SamSegmenter:
     def prepare(self, rgb: NDArray[np.uint8]) -> tuple[Any, tuple[int, int]]:
         h, w = rgb.shape[:2]
         rh, rw = sam_resized_size(h, w, self._longest)
-        # transformers pads the normalised image with zeros.
-        blob = padded_blob(resize(rgb, rh, rw, "bilinear"), self._norm, *self._pad, raw_pad=0.0)
+        # transformers pads the normalised image with zeros (only the pad is cleared here).
+        blob = np.empty((3, *self._pad), dtype=np.float32)
         blob[:, rh:, :] = 0.0
         blob[:, :rh, rw:] = 0.0
+        to_blob(resize(rgb, rh, rw, "bilinear"), self._norm, blob)
         return self._torch.from_numpy(blob).unsqueeze(0).to(self._device), (rh, rw)
 
     def forward(self, pixels: Any, boxes: FloatArray) -> NDArray[np.float32]:
