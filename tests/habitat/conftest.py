@@ -1,17 +1,21 @@
-"""habitat-lab tests: stand-in habitat_sim/magnum modules where habitat-sim is missing."""
+"""habitat-lab tests: stand-in habitat_sim/magnum modules where habitat-sim is missing.
+
+Test modules skip themselves (``pytest.importorskip("habitat")``) where habitat-lab is not
+installed; the stand-ins are installed first so that import can succeed without habitat-sim.
+"""
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 
 import pytest
-
-pytest.importorskip("omegaconf", reason="habitat-lab is not installed (extra 'habitat')")
-
 from tests.habitat import standins
 
-STANDINS = standins.install()
-pytest.importorskip("habitat", reason="habitat-lab is not installed (extra 'habitat')")
+if importlib.util.find_spec("habitat") is not None:
+    standins.install()
+
+HABITAT_MISSING = "habitat-lab is not installed (extra 'habitat')"
 
 
 @pytest.fixture(scope="session")

@@ -10,6 +10,8 @@ from typing import Any
 import numpy as np
 import pytest
 
+pytest.importorskip("habitat", reason="habitat-lab is not installed (extra 'habitat')")
+
 from sernav.habitat.goals import goal_names
 from sernav.habitat.sensors import read_settings
 from sernav.sim.dataset import ObjectNavDataset

@@ -12,6 +12,8 @@ from sernav.habitat.adapter import AgentAdapter
 from sernav.habitat.goals import goal_names, goal_vocabulary, infer_vocabulary
 from sernav.habitat.sensors import read_settings
 
+HABITAT_MISSING = "habitat-lab is not installed (extra 'habitat')"
+
 
 def test_hm3d_and_mp3d_ids() -> None:
     hm3d = goal_names(vocabulary="hm3d")
@@ -30,8 +32,7 @@ def test_hm3d_and_mp3d_ids() -> None:
 
 @pytest.mark.parametrize("name", ["objectnav_hm3d", "objectnav_mp3d"])
 def test_settings_from_habitat_benchmark_configs(name: str) -> None:
-    import habitat
-
+    habitat = pytest.importorskip("habitat", reason=HABITAT_MISSING)
     cfg = habitat.get_config(f"benchmark/nav/objectnav/{name}.yaml")
     s = read_settings(cfg)
     assert (s.width, s.height, s.hfov_deg) == (640, 480, 79.0)
@@ -51,8 +52,7 @@ def test_settings_from_habitat_benchmark_configs(name: str) -> None:
 
 
 def test_settings_follow_overrides_and_reject_mismatched_cameras() -> None:
-    import habitat
-
+    habitat = pytest.importorskip("habitat", reason=HABITAT_MISSING)
     sensors = "habitat.simulator.agents.main_agent.sim_sensors"
     cfg = habitat.get_config(
         "benchmark/nav/objectnav/objectnav_hm3d.yaml",
@@ -91,8 +91,7 @@ class _Recorder:
 
 
 def test_adapter_maps_goals_and_normalises_metric_depth() -> None:
-    import habitat
-
+    habitat = pytest.importorskip("habitat", reason=HABITAT_MISSING)
     sensors = "habitat.simulator.agents.main_agent.sim_sensors"
     cfg = habitat.get_config(
         "benchmark/nav/objectnav/objectnav_mp3d.yaml",

@@ -6,6 +6,8 @@ import json
 from pathlib import Path
 
 import pytest
+
+pytest.importorskip("habitat", reason="habitat-lab is not installed (extra 'habitat')")
 import typer
 from typer.testing import CliRunner
 
