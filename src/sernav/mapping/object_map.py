@@ -61,8 +61,12 @@ def remove_radius_outliers(points: FloatArray, radius: float, min_neighbors: int
     """Drop points with fewer than ``min_neighbors`` other points within ``radius``."""
     if points.shape[0] == 0 or min_neighbors <= 0:
         return points
-    counts = np.asarray(cKDTree(points).query_ball_point(points, radius, return_length=True))
-    return points[counts - 1 >= min_neighbors]
+    if points.shape[0] <= min_neighbors:
+        return points[:0]
+    # A point keeps when its min_neighbors-th nearest other point lies within the radius:
+    # a k-nearest query stops there instead of counting every neighbour of a dense cloud.
+    dist, _ = cKDTree(points).query(points, k=min_neighbors + 1, distance_upper_bound=radius)
+    return points[np.asarray(dist)[:, -1] <= radius]
 
 
 def largest_cluster(points: FloatArray, eps: float) -> FloatArray:

@@ -68,6 +68,11 @@ class NavigationParams(StrictModel):
     #: Frontiers whose waypoint lies within this distance (m) of a reached or unreachable
     #: one are not chosen again.
     frontier_forget_m: float = Field(default=0.5, gt=0.0)
+    #: A path to the same goal is reused for up to this many steps while the agent stays
+    #: within ``path_keep_m`` of it and the rest of it stays navigable on the current map
+    #: (replanning every step costs a search per step for the same answer).
+    replan_every_steps: int = Field(default=8, ge=1)
+    path_keep_m: float = Field(default=0.4, gt=0.0)
     #: How many frontiers are tried (best first) when planning to one fails.
     frontier_attempts: int = Field(default=4, ge=1)
     #: A cluster is "in view" for a failed verification within this range (m) ...
@@ -138,6 +143,7 @@ class NavigationAgent:
         self.last_action: Action | None = None
         self.pose = Pose2D(0.0, 0.0, 0.0)
         self.path: Path | None = None
+        self._planned: tuple[FloatArray, float, int] | None = None  # goal, radius, step
         self.goal_frontier: Frontier | None = None
         self.committed: ObjectCluster | None = None
         self.commit_point: FloatArray | None = None
@@ -246,6 +252,7 @@ class NavigationAgent:
         if self.stuck.stuck:
             self.stuck.reset()
             self.path = None
+            self._planned = None
             self.queue = recovery_actions(self.nav.freer_turn(ctx.pose), self.params.stuck)
             return self.queue.pop(0)
         self.phase = "explore"
@@ -277,9 +284,7 @@ class NavigationAgent:
                     return Action.STOP
                 self.on_failed_verification(ctx, cluster)
                 continue
-            path = self.nav.plan(
-                ctx.pose.xy, nearest, goal_radius=max(self.params.stop_radius_m - 0.2, 0.1)
-            )
+            path = self._plan(ctx, nearest, goal_radius=max(self.params.stop_radius_m - 0.2, 0.1))
             if path is None:
                 self.on_failed_verification(ctx, cluster)
                 continue
@@ -291,6 +296,50 @@ class NavigationAgent:
                 return face if face is not None else Action.MOVE_FORWARD
             return action
         return None
+
+    def _plan(self, ctx: StepContext, goal: FloatArray, goal_radius: float) -> Path | None:
+        """A path to ``goal``: the current one while still good, else a new search."""
+        if self.path is not None and self._planned is not None:
+            old_goal, old_radius, planned_step = self._planned
+            if (
+                ctx.step - planned_step < self.params.replan_every_steps
+                and old_radius == goal_radius
+                and float(np.linalg.norm(old_goal - goal)) < 0.5 * self.params.path_keep_m
+                and self._path_still_good(self.path, ctx.pose.xy)
+            ):
+                return self.path
+        path = self.nav.plan(ctx.pose.xy, goal, goal_radius=goal_radius)
+        self._planned = (
+            None if path is None else (np.asarray(goal, dtype=np.float64), goal_radius, ctx.step)
+        )
+        return path
+
+    def _path_still_good(self, path: Path, here: FloatArray) -> bool:
+        """The agent is near the path and the rest of it is navigable on the current map."""
+        pts = np.asarray(path.points, dtype=np.float64)
+        if pts.shape[0] < 2:
+            return False
+        seg = np.diff(pts, axis=0)
+        lengths = np.linalg.norm(seg, axis=1)
+        step = self.nav.spec.resolution
+        # Samples every map cell along the polyline.
+        counts = np.maximum(np.ceil(lengths / step).astype(np.int64), 1)
+        t = np.concatenate([np.arange(n) / n for n in counts])
+        owner = np.repeat(np.arange(seg.shape[0]), counts)
+        samples = pts[owner] + seg[owner] * t[:, None]
+        d = np.linalg.norm(samples - here, axis=1)
+        k = int(np.argmin(d))
+        if float(d[k]) > self.params.path_keep_m:
+            return False
+        ahead = samples[k:][d[k:] > 0.5 * self.params.path_keep_m]
+        if ahead.shape[0] == 0:
+            return True
+        spec = self.nav.spec
+        cells = spec.to_cell(ahead)
+        inside = spec.contains(cells)
+        if not bool(inside.all()):
+            return False
+        return not bool(self.nav.obstacles.inflated[cells[:, 0], cells[:, 1]].any())
 
     def _nearest_point(self, cluster: ObjectCluster, pose: Pose2D) -> tuple[FloatArray, float]:
         pts = self.cluster_points.get(cluster.cluster_id)
@@ -319,7 +368,7 @@ class NavigationAgent:
                 self._reached(ctx, frontier)
                 frontiers.pop(k)
                 continue
-            path = self.nav.plan(ctx.pose.xy, frontier.waypoint)
+            path = self._plan(ctx, np.asarray(frontier.waypoint, dtype=np.float64), 0.0)
             if path is None:
                 self.forgotten.append(np.asarray(frontier.waypoint))
                 frontiers.pop(k)
