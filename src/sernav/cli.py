@@ -25,7 +25,7 @@ app.add_typer(relations_app, name="relations")
 viz_app = typer.Typer(help="Pictures of agents' internals.", no_args_is_help=True)
 app.add_typer(viz_app, name="viz")
 
-console = Console(stderr=True)
+console = Console(stderr=True, soft_wrap=True)  # one-line errors stay one line
 
 
 def _fail(exc: SernavError) -> None:
