@@ -15,8 +15,8 @@ Stages (exclusive times: a stage called inside another is subtracted from the ou
   the agent's ``_lift`` and ``NavigationMap.add_object``), which grows with the number of
   detections;
 - ``frontiers``: ``NavigationMap.frontiers`` and ``frontier_values``;
-- ``planning``: ``NavigationMap.plan`` / ``path_costs`` / ``cost_field`` and the path
-  follower (``Controller.next_action`` / ``face``);
+- ``planning``: ``NavigationMap.plan`` / ``path_costs`` / ``cost_field``, the agent's
+  path reuse checks, and the path follower (``Controller.next_action`` / ``face``);
 - ``decision``: the decision hooks of :class:`~sernav.policy.navigation.NavigationAgent`
   (``observe``, ``commit_target``, ``select_frontier``, ``verify`` ...);
 - ``other``: the rest of ``act`` (depth conversion, pose, stuck detection, the loop).
@@ -70,9 +70,10 @@ NAV_MAP_METHODS: dict[str, tuple[str, ...]] = {
     "planning": ("plan", "path_costs", "cost_field"),
 }
 CONTROLLER_METHODS = ("next_action", "face")
-#: Methods wrapped on a NavigationAgent itself, by stage.
+#: Methods wrapped on a NavigationAgent itself, by stage (names it lacks are skipped).
 AGENT_METHODS: dict[str, tuple[str, ...]] = {
     "objects": ("_lift",),
+    "planning": ("_plan", "_path_still_good"),
     "decision": (
         "observe",
         "_remember_points",
