@@ -10,6 +10,7 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
+from sernav.cli_habitat import habitat_eval
 from sernav.cli_relations import app as relations_app
 from sernav.errors import SernavError
 
@@ -22,6 +23,7 @@ app = typer.Typer(
 dataset_app = typer.Typer(help="Build embedded ObjectNav datasets.", no_args_is_help=True)
 app.add_typer(dataset_app, name="dataset")
 app.add_typer(relations_app, name="relations")
+app.command("habitat-eval")(habitat_eval)
 viz_app = typer.Typer(help="Pictures of agents' internals.", no_args_is_help=True)
 app.add_typer(viz_app, name="viz")
 
@@ -128,6 +130,9 @@ def eval_command(
     noise_scale: Annotated[
         float | None, typer.Option(help="Global noise scale (0 = oracle).")
     ] = None,
+    perception: Annotated[
+        Path | None, typer.Option(help="Real models: a perception YAML (docs/real-models.md).")
+    ] = None,
     episodes: Annotated[int | None, typer.Option(help="Only the first N episodes.")] = None,
     workers: Annotated[
         int | None, typer.Option(help="Worker processes (default: one per CPU core).")
@@ -170,6 +175,7 @@ def eval_command(
                 "agent.relations": relations,
                 "perception.noise": noise,
                 "perception.noise_scale": noise_scale,
+                "perception.models": perception,
             },
         )
         if cfg.video and not cfg.save_viz:

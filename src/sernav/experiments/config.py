@@ -12,10 +12,14 @@ from sernav.sim.env import EnvConfig
 
 
 class PerceptionConfig(StrictModel):
-    """Simulated perception: a noise profile (name or YAML) and a global noise scale."""
+    """Simulated perception (a noise profile, name or YAML, and a global noise scale), or
+    real models from a perception YAML."""
 
     noise: str = "gdino"
     noise_scale: float = Field(default=1.0, ge=0.0)
+    #: Real models instead of simulated perception: a perception YAML
+    #: (docs/real-models.md, ``sernav eval --perception FILE``); the noise is then unused.
+    models: Path | None = None
 
 
 class EvalConfig(StrictModel):

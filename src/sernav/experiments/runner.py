@@ -61,7 +61,9 @@ class EpisodeRunner:
 
     def __post_init__(self) -> None:
         self._env = ObjectNavEnv(self.dataset, config=self.config.env, notify=self.notify)
-        self._perception = PerceptionSetup(self.config.perception, self.config.seed)
+        self._perception = PerceptionSetup(
+            self.config.perception, self.config.seed, models=self.config.perception.models
+        )
         env_cfg = self.config.env
         self._sensors = SensorSpec(
             intrinsics=env_cfg.intrinsics,
