@@ -107,11 +107,6 @@ def test_printed_table_is_in_percent(finished_run: tuple[Path, str]) -> None:
     assert rows["steps"] == f"{summary['steps_mean']:.1f}"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="sernav.cli._fail prints through rich without soft_wrap, so a long message is "
-    "hard-wrapped at 80 columns when stderr is not a terminal (fix: soft_wrap=True)",
-)
 def test_rerun_with_another_config_is_a_one_line_error(
     finished_run: tuple[Path, str], tmp_path: Path
 ) -> None:
@@ -170,6 +165,12 @@ def test_save_viz_writes_a_png_per_episode(short_config: Path, tmp_path: Path) -
             assert im.format == "PNG"
             assert im.width >= 100 and im.height >= 100
             im.verify()
+
+
+def test_no_save_viz_writes_no_pictures(short_config: Path, tmp_path: Path) -> None:
+    out = tmp_path / "none"
+    run_with(["--no-save-viz"], short_config, out)
+    assert not (out / "viz").exists()
 
 
 def test_video_writes_a_gif_per_episode(short_config: Path, tmp_path: Path) -> None:
