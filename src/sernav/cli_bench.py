@@ -32,6 +32,9 @@ def bench_command(
     noise: Annotated[
         str | None, typer.Option(help="Noise profile name or YAML (default gdino).")
     ] = None,
+    perception: Annotated[
+        Path | None, typer.Option(help="Real models: a perception YAML (docs/real-models.md).")
+    ] = None,
     episodes: Annotated[
         int, typer.Option(min=1, help="Time the first N episodes of the split.")
     ] = 3,
@@ -63,6 +66,7 @@ def bench_command(
                 "agent.name": agent,
                 "agent.variant": variant,
                 "perception.noise": noise,
+                "perception.models": perception,
             },
         )
         result = run_bench(cfg, notify=_notice)
@@ -84,8 +88,9 @@ def _print_table(report: dict[str, Any]) -> None:
 
     setup = report["setup"]
     width, height = setup["image"]
+    seen_by = f"models {setup['models']}" if setup.get("models") else f"noise {setup['noise']}"
     table = Table(
-        title=f"{setup['agent']} | {setup['dataset']} {setup['split']} | noise {setup['noise']}"
+        title=f"{setup['agent']} | {setup['dataset']} {setup['split']} | {seen_by}"
         f" | {width}x{height} {setup['renderer']} | {setup['episodes']} episodes, "
         f"{report['steps']} steps"
     )

@@ -265,6 +265,7 @@ def run_bench(
             "variant": config.agent.variant,
             "noise": config.perception.noise,
             "noise_scale": config.perception.noise_scale,
+            "models": None if config.perception.models is None else str(config.perception.models),
             "image": [config.env.width, config.env.height],
             "renderer": bench.env.renderer_backend,
             "episodes": count,
@@ -284,7 +285,9 @@ class _Bench:
         self.dataset = dataset
         self.env = env
         self.clock = StageClock()
-        self.perception = PerceptionSetup(config.perception, config.seed)
+        self.perception = PerceptionSetup(
+            config.perception, config.seed, models=config.perception.models
+        )
         self.bundle = Perception(
             detector=TimedDetector(self.perception.bundle.detector, self.clock),
             semantic=TimedSemantic(self.perception.bundle.semantic, self.clock),
