@@ -179,3 +179,24 @@ def test_cli_reports_a_bad_config_in_one_line(tmp_path: Path) -> None:
     result = CliRunner().invoke(app, [str(path), "--out", str(tmp_path / "out")])
     assert result.exit_code == 2
     assert "broken.yaml" in result.output and "Traceback" not in result.output
+
+
+def test_cells_are_bound_to_their_episodes(tmp_path: Path) -> None:
+    """A rebuilt split with the same episodes keeps the id; other episodes change it."""
+    import gzip
+
+    from sernav.experiments.harness.cells import split_digest, with_episodes
+
+    a, b, c = (tmp_path / n / "val.json.gz" for n in ("a", "b", "c"))
+    for path in (a, b, c):
+        path.parent.mkdir()
+    a.write_bytes(gzip.compress(b'{"episodes": [1]}', mtime=1))
+    b.write_bytes(gzip.compress(b'{"episodes": [1]}', mtime=2))  # same content, other header
+    c.write_bytes(gzip.compress(b'{"episodes": [2]}', mtime=1))
+    assert a.read_bytes() != b.read_bytes()
+    assert split_digest(a) == split_digest(b) != split_digest(c)
+    cell = expand_cells(Experiment.load(config_path("table4_efficiency")))[0]
+    bound = with_episodes(cell, split_digest(a))
+    assert bound.id != cell.id and bound.id.startswith(cell.id.rsplit("-", 1)[0])
+    assert with_episodes(cell, split_digest(b)).id == bound.id
+    assert with_episodes(cell, split_digest(c)).id != bound.id

@@ -2,18 +2,20 @@
 
 A cell's id is readable and content-addressed, e.g. ``sernav-no_activation-hm3d-like-val-
 1a2b3c4d``: the hash covers everything that defines its results (the EvalConfig's run
-identity, with any file it names replaced by the hash of the file's content), so the same
-cell in two experiments, or in two checkouts, has the same id and is run once.
+identity, with any file it names replaced by the hash of the file's content, and, once the
+dataset is built, the hash of the episodes themselves), so the same cell in two experiments,
+or in two checkouts, has the same id and is run once.
 """
 
 from __future__ import annotations
 
 import copy
+import gzip
 import hashlib
 import itertools
 import json
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -117,6 +119,25 @@ def cell_id_for(config: EvalConfig, identity: dict[str, Any]) -> str:
         agent = f"{agent}-{config.agent.variant}"
     dataset = Path(config.dataset).name.split(".")[0]
     return f"{agent}-{dataset}-{config.split}-{digest}"
+
+
+def split_digest(split_file: Path) -> str:
+    """Hash of the episodes a split holds (its json.gz and ``content/*.json.gz``, hashed
+    decompressed, so rebuilding the same split elsewhere gives the same digest)."""
+    h = hashlib.sha256()
+    files = [split_file, *sorted((split_file.parent / "content").glob("*.json.gz"))]
+    for f in files:
+        data = f.read_bytes()
+        h.update(gzip.decompress(data) if f.name.endswith(".gz") else data)
+    return h.hexdigest()[:16]
+
+
+def with_episodes(cell: Cell, digest: str) -> Cell:
+    """The cell bound to the episodes it runs on: the dataset generator may change between
+    versions while the dataset's name and config stay the same, and results on other
+    episodes must never be mixed with (or mistaken for) these."""
+    identity = {**cell.identity, "episodes": f"sha256:{digest}"}
+    return replace(cell, id=cell_id_for(cell.config, identity), identity=identity)
 
 
 def episode_key(cell_id: str, episode_id: str) -> str:

@@ -22,7 +22,13 @@ from typing import Any
 
 from sernav.experiments.harness.aggregate import CellSummary, summarize_cell
 from sernav.experiments.harness.backends import make_backend
-from sernav.experiments.harness.cells import Cell, episode_key, expand_cells
+from sernav.experiments.harness.cells import (
+    Cell,
+    episode_key,
+    expand_cells,
+    split_digest,
+    with_episodes,
+)
 from sernav.experiments.harness.report import RunInfo, write_report
 from sernav.experiments.harness.spec import Experiment, ExperimentSpec
 from sernav.experiments.harness.worker import CellTask
@@ -48,6 +54,7 @@ class ExperimentOutcome:
 class _Split:
     split_file: Path
     episode_ids: tuple[str, ...]
+    digest: str
 
 
 def run_experiment(
@@ -77,8 +84,12 @@ def run_experiment(
     for cell in cells:
         if cell.unavailable is not None and notify is not None:
             notify(f"{cell.id}: not run: {cell.unavailable}")
+    splits = _resolve_splits([c for c in cells if c.unavailable is None])
+    cells = [
+        c if c.unavailable is not None else with_episodes(c, splits[_split_key(c)].digest)
+        for c in cells
+    ]
     runnable = [c for c in cells if c.unavailable is None]
-    splits = _resolve_splits(runnable)
     wanted = {c.id: _wanted(splits[_split_key(c)], episodes) for c in runnable}
     out_dir.mkdir(parents=True, exist_ok=True)
     _record_cells(out_dir / CELLS_FILE, runnable)
@@ -123,7 +134,8 @@ def _resolve_splits(cells: Sequence[Cell]) -> dict[tuple[str, str, int | None], 
             continue
         data = resolve_dataset(key[0], key[1], seed=key[2])
         split_file = data.root / data.split / f"{data.split}.json.gz"
-        out[key] = _Split(split_file, tuple(e.episode_id for e in data.episodes))
+        ids = tuple(e.episode_id for e in data.episodes)
+        out[key] = _Split(split_file, ids, split_digest(split_file))
     return out
 
 
