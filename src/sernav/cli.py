@@ -9,7 +9,9 @@ from typing import Annotated, Any
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
+from sernav.cli_bench import bench_command
 from sernav.cli_habitat import habitat_eval
 from sernav.cli_relations import app as relations_app
 from sernav.errors import SernavError
@@ -24,6 +26,7 @@ dataset_app = typer.Typer(help="Build embedded ObjectNav datasets.", no_args_is_
 app.add_typer(dataset_app, name="dataset")
 app.add_typer(relations_app, name="relations")
 app.command("habitat-eval")(habitat_eval)
+app.command("bench")(bench_command)
 viz_app = typer.Typer(help="Pictures of agents' internals.", no_args_is_help=True)
 app.add_typer(viz_app, name="viz")
 
@@ -31,7 +34,7 @@ console = Console(stderr=True, soft_wrap=True)  # one-line errors stay one line
 
 
 def _fail(exc: SernavError) -> None:
-    console.print(f"[red]error:[/red] {exc}", highlight=False)
+    console.print(f"[red]error:[/red] {escape(str(exc))}", highlight=False)
     raise typer.Exit(code=2)
 
 
@@ -188,6 +191,7 @@ def eval_command(
             TimeElapsedColumn(),
             console=console,
             transient=True,
+            disable=not console.is_terminal,
         ) as bar:
             build = bar.add_task("dataset", total=None, visible=False)
             run = bar.add_task(f"{cfg.agent.name} on {cfg.dataset} {cfg.split}", total=None)

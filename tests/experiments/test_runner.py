@@ -191,11 +191,6 @@ def alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
-@pytest.mark.xfail(
-    strict=True,
-    reason="pool workers of a SIGKILLed run wait forever: the runner's worker initializer "
-    "needs a parent-death watch",
-)
 def test_pool_workers_exit_when_the_run_is_killed(
     small_config: tuple[Path, EvalConfig], tmp_path: Path
 ) -> None:

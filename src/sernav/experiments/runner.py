@@ -15,6 +15,8 @@ from __future__ import annotations
 import json
 import math
 import multiprocessing
+import os
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable
@@ -156,8 +158,21 @@ def _finite(v: float) -> float | None:
 _WORKER: EpisodeRunner | None = None  # one runner per worker process, set by the initializer
 
 
-def _init_worker(config_json: str, split_file: str, viz_dir: str | None) -> None:
+def _exit_with_parent(parent_pid: int) -> None:
+    """Exit this worker once its parent is gone: a run killed with SIGKILL would otherwise
+    leave its pool processes (and their renderers) waiting forever."""
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="sernav-parent-watch", daemon=True).start()
+
+
+def _init_worker(config_json: str, split_file: str, viz_dir: str | None, parent_pid: int) -> None:
     global _WORKER
+    _exit_with_parent(parent_pid)
     cfg = EvalConfig.model_validate_json(config_json)
     data = ObjectNavDataset.load(Path(split_file))
     _WORKER = EpisodeRunner(cfg, data, Path(viz_dir) if viz_dir else None)
@@ -219,7 +234,7 @@ def evaluate(
     )
     store = ResultsStore(out_dir / "episodes.jsonl")
     pending = [i for i in range(count) if data.episodes[i].episode_id not in store]
-    viz_dir = out_dir / "viz" if config.save_viz else None
+    viz_dir = out_dir / "viz" if config.save_viz or config.video else None
     done = count - len(pending)
     if progress is not None:
         progress(done, count)
@@ -259,7 +274,12 @@ def _run_all(
         max_workers=min(config.workers, len(pending)),
         mp_context=ctx,
         initializer=_init_worker,
-        initargs=(config.model_dump_json(), str(split_file), str(viz_dir) if viz_dir else None),
+        initargs=(
+            config.model_dump_json(),
+            str(split_file),
+            str(viz_dir) if viz_dir else None,
+            os.getpid(),
+        ),
     ) as pool:
         # Keep a bounded number of tasks in flight so an interrupted run loses little.
         queue = list(pending)

@@ -80,6 +80,15 @@ class NavigationMap:
         changed = self.obstacles.mark_obstacle_disc(np.asarray(center_xy), radius_m)
         self.frontier_map.refresh(changed)
 
+    def clear_marks(self) -> bool:
+        """Drop the collision marks depth never confirmed; True if there were any."""
+        if not self.obstacles.has_marks:
+            return False
+        self._version += 1
+        changed = self.obstacles.clear_marks()
+        self.frontier_map.refresh(changed)
+        return True
+
     def add_object(
         self, label: str, mask: NDArray[np.bool_], depth_m: NDArray[np.floating], pose: Pose2D
     ) -> FloatArray:

@@ -65,6 +65,9 @@ class ObstacleMap:
         self.obstacle: U8Grid = np.zeros(spec.shape, dtype=np.uint8)
         self.explored: U8Grid = np.zeros(spec.shape, dtype=np.uint8)
         self.inflated: U8Grid = np.zeros(spec.shape, dtype=np.uint8)
+        #: Obstacle cells that only a collision mark put there (depth never saw them).
+        self.marked: U8Grid = np.zeros(spec.shape, dtype=np.uint8)
+        self._marks = Window(0, 0, 0, 0)
         #: Cells whose centre is closer than this to an obstacle cell centre are inflated.
         self.inflation_cells = config.agent_radius / spec.resolution + 0.5
         self._kernel = disc_kernel(self.inflation_cells)
@@ -91,6 +94,7 @@ class ObstacleMap:
         hit = obstacle_cells[inside]
         self.obstacle[hit[:, 0], hit[:, 1]] = 1
         self.explored[hit[:, 0], hit[:, 1]] = 1
+        self.marked[hit[:, 0], hit[:, 1]] = 0  # seen by depth: a real obstacle now
         self.known = self.known.union(reach)
         changed = self._clear_agent(view).union(reach)
         changed = self._refresh_inflation(changed)
@@ -107,10 +111,31 @@ class ObstacleMap:
 
     def mark_obstacle_disc(self, center_xy: FloatArray, radius_m: float) -> Window:
         """Mark an obstacle disc (e.g. after a collision with something the camera missed)."""
-        window = self._paint_disc(np.asarray(center_xy, dtype=np.float64), radius_m, True)
+        window = self._paint_disc(
+            np.asarray(center_xy, dtype=np.float64), radius_m, True, record_mark=True
+        )
+        self._marks = self._marks.union(window)
         return self._refresh_inflation(window)
 
-    def _paint_disc(self, center_xy: FloatArray, radius_m: float, obstacle: bool) -> Window:
+    def clear_marks(self) -> Window:
+        """Remove every collision mark that depth has not confirmed (a last resort when the
+        marks have closed every way out); returns the window that may have changed."""
+        window = self._marks
+        if window.empty:
+            return window
+        sub = self.marked[window.slices] > 0
+        self.obstacle[window.slices][sub] = 0
+        self.marked[window.slices] = 0
+        self._marks = Window(0, 0, 0, 0)
+        return self._refresh_inflation(window)
+
+    @property
+    def has_marks(self) -> bool:
+        return not self._marks.empty and bool(self.marked[self._marks.slices].any())
+
+    def _paint_disc(
+        self, center_xy: FloatArray, radius_m: float, obstacle: bool, record_mark: bool = False
+    ) -> Window:
         spec = self.spec
         r_cells = radius_m / spec.resolution
         centre = spec.to_cell(center_xy.reshape(1, 2))[0]
@@ -131,6 +156,10 @@ class ObstacleMap:
             disc = np.zeros(win.shape, dtype=bool)
             disc[int(centre[0]) - win.r0, int(centre[1]) - win.c0] = True
         self.explored[win.slices][disc] = 1
+        if record_mark:
+            self.marked[win.slices][disc & (self.obstacle[win.slices] == 0)] = 1
+        elif not obstacle:
+            self.marked[win.slices][disc] = 0
         self.obstacle[win.slices][disc] = 1 if obstacle else 0
         self.known = self.known.union(win)
         return win

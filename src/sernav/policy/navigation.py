@@ -147,7 +147,8 @@ class NavigationAgent:
         self.goal_frontier: Frontier | None = None
         self.committed: ObjectCluster | None = None
         self.commit_point: FloatArray | None = None
-        self.forgotten: list[FloatArray] = []
+        self.forgotten: list[FloatArray] = []  # frontiers reached
+        self.unreachable: list[FloatArray] = []  # frontiers no path led to
         self.trajectory: list[tuple[float, float, float]] = []
         self.decision_seconds = 0.0
         self.decision_steps = 0
@@ -353,13 +354,37 @@ class NavigationAgent:
     # --------------------------------------------------------------------- explore
 
     def _explore(self, ctx: StepContext) -> Action:
-        frontiers = [f for f in self.nav.frontiers() if not self._forgotten(f.waypoint)]
+        action, untried = self._explore_once(ctx)
+        if action is None and not untried and self.nav.clear_marks():
+            # Every frontier is out of reach: collision marks (discs blocked after bumping
+            # into something) can close a door the agent came through. Drop the marks depth
+            # never confirmed and try again before giving up.
+            self.unreachable.clear()
+            action, untried = self._explore_once(ctx)
+        if action is not None:
+            return action
+        if untried:
+            # Frontiers are left that this step had no attempts for: look around, try them
+            # next step (the failed ones are remembered as unreachable).
+            return Action.TURN_LEFT
+        self.stop_reason = "no_frontier"
+        return Action.STOP
+
+    def _explore_once(self, ctx: StepContext) -> tuple[Action | None, bool]:
+        """An action towards the selected frontier, or None; and whether frontiers remain
+        untried after ``frontier_attempts`` failures."""
+        frontiers = [
+            f
+            for f in self.nav.frontiers()
+            if not self._near_any(self.forgotten, f.waypoint)
+            and not self._near_any(self.unreachable, f.waypoint)
+        ]
         for _ in range(self.params.frontier_attempts):
             if not frontiers:
                 break
             k = self.select_frontier(ctx, frontiers)
             if k is None:
-                break
+                return None, False
             frontier = frontiers[k]
             if (
                 float(np.linalg.norm(frontier.waypoint - ctx.pose.xy))
@@ -370,7 +395,7 @@ class NavigationAgent:
                 continue
             path = self._plan(ctx, np.asarray(frontier.waypoint, dtype=np.float64), 0.0)
             if path is None:
-                self.forgotten.append(np.asarray(frontier.waypoint))
+                self.unreachable.append(np.asarray(frontier.waypoint))
                 frontiers.pop(k)
                 continue
             self.goal_frontier = frontier
@@ -380,18 +405,21 @@ class NavigationAgent:
                 self._reached(ctx, frontier)
                 frontiers.pop(k)
                 continue
-            return action
-        self.stop_reason = "no_frontier"
-        return Action.STOP
+            return action, bool(frontiers)
+        return None, bool(frontiers)
 
     def _reached(self, ctx: StepContext, frontier: Frontier) -> None:
         self.forgotten.append(np.asarray(frontier.waypoint))
         self.on_frontier_reached(ctx, frontier)
 
     def _forgotten(self, waypoint: FloatArray) -> bool:
-        if not self.forgotten:
+        """Whether a frontier at ``waypoint`` was reached before."""
+        return self._near_any(self.forgotten, waypoint)
+
+    def _near_any(self, points: list[FloatArray], waypoint: FloatArray) -> bool:
+        if not points:
             return False
-        d = np.linalg.norm(np.asarray(self.forgotten) - waypoint, axis=1)
+        d = np.linalg.norm(np.asarray(points) - waypoint, axis=1)
         return bool(d.min() < self.params.frontier_forget_m)
 
     # ------------------------------------------------------------ object evidence

@@ -198,14 +198,18 @@ class SerNavAgent(NavigationAgent):
         scores = self.layer.score_frontiers(waypoints, base, cost)
         self.last_scores = scores
         self.last_frontiers = list(frontiers)
-        best = int(np.argmax(scores.score))
+        # An unreachable frontier (infinite path cost) has S~ -> 0: never chosen while a
+        # reachable one exists.
+        reachable = np.isfinite(cost)
+        ranked = np.where(reachable, scores.score, -np.inf) if reachable.any() else scores.score
+        best = int(np.argmax(ranked))
         if self.previous_goal is not None:
             d = np.linalg.norm(waypoints - self.previous_goal, axis=1)
             k = int(np.argmin(d))
             if (
                 d[k] < self.sernav_params.same_frontier_m
                 and np.isfinite(cost[k])
-                and scores.score[k] + self.sernav_params.hysteresis > scores.score[best]
+                and scores.score[k] + self.sernav_params.hysteresis > ranked[best]
             ):
                 best = k
         self.previous_goal = waypoints[best]
