@@ -12,6 +12,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from sernav.cli_bench import bench_command
+from sernav.cli_experiment import experiment_command
 from sernav.cli_habitat import habitat_eval
 from sernav.cli_relations import app as relations_app
 from sernav.errors import SernavError
@@ -27,6 +28,7 @@ app.add_typer(dataset_app, name="dataset")
 app.add_typer(relations_app, name="relations")
 app.command("habitat-eval")(habitat_eval)
 app.command("bench")(bench_command)
+app.command("experiment")(experiment_command)
 viz_app = typer.Typer(help="Pictures of agents' internals.", no_args_is_help=True)
 app.add_typer(viz_app, name="viz")
 
