@@ -9,8 +9,11 @@ from typing import Any
 import pytest
 from tests.experiments.harness_fixtures import TINY_PINS, comparable, small_experiment
 
+from sernav.errors import EpisodeError
+from sernav.experiments.harness.backends import LocalBackend
 from sernav.experiments.harness.run import STORE_FILE, run_experiment
 from sernav.experiments.harness.spec import Experiment
+from sernav.experiments.harness.worker import CellTask
 from sernav.experiments.store import ResultsStore
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
@@ -135,3 +138,30 @@ def test_a_worker_without_the_split_file_builds_the_dataset_itself(tmp_path: Pat
         local.close()
         remote.close()
     assert comparable([a]) == comparable([b])
+
+
+def crash_first_time(task: CellTask) -> dict[str, Any]:
+    """A pool target whose process dies abruptly the first time it sees episode 1."""
+    import os
+
+    marker = Path(task.split_file).with_name(f"crashed-{task.index}")
+    if task.index == 1 and not marker.exists():
+        marker.write_text("")
+        os._exit(1)
+    return {"key": f"{task.cell_id}/{task.index}", "index": task.index}
+
+
+def test_a_dead_worker_process_is_replaced(tmp_path: Path) -> None:
+    tasks = [CellTask("cell", "{}", str(tmp_path / "split.json.gz"), i) for i in range(4)]
+    backend = LocalBackend(workers=2, target=crash_first_time)
+    records = list(backend.run(tasks))
+    assert sorted(r["index"] for r in records) == [0, 1, 2, 3]  # each once
+    assert (tmp_path / "crashed-1").exists()
+
+
+def test_a_worker_that_keeps_dying_is_a_one_line_error(tmp_path: Path) -> None:
+    tasks = [CellTask("cell", "{}", str(tmp_path / "split.json.gz"), i) for i in range(3)]
+    backend = LocalBackend(workers=2, restarts=0, target=crash_first_time)
+    with pytest.raises(EpisodeError, match=r"died 1 time\(s\)") as err:
+        list(backend.run(tasks))
+    assert "\n" not in str(err.value)

@@ -12,12 +12,13 @@ from __future__ import annotations
 import importlib
 import multiprocessing
 from collections import deque
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any, Literal, Protocol
 
-from sernav.errors import ConfigError
+from sernav.errors import ConfigError, EpisodeError
 from sernav.experiments.harness.worker import CellTask, CellWorker
 
 BackendName = Literal["local", "ray"]
@@ -48,7 +49,13 @@ def _run_in_process(task: CellTask) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class LocalBackend:
+    """``workers`` processes; a pool whose process dies (crash, OOM kill) is replaced and
+    the unfinished tasks are run again, up to ``restarts`` times in one run."""
+
     workers: int = 1
+    restarts: int = 3
+    #: What a pool process runs per task (a module-level function, so it pickles).
+    target: Callable[[CellTask], dict[str, Any]] = _run_in_process
 
     def run(self, tasks: Sequence[CellTask]) -> Iterator[dict[str, Any]]:
         if not tasks:
@@ -61,21 +68,39 @@ class LocalBackend:
             finally:
                 worker.close()
             return
+        done: set[CellTask] = set()
+        remaining = list(tasks)
+        for attempt in range(self.restarts + 1):
+            try:
+                yield from self._run_pool(remaining, done)
+                return
+            except BrokenProcessPool as exc:
+                remaining = [t for t in remaining if t not in done]
+                if attempt == self.restarts:
+                    raise EpisodeError(
+                        f"worker processes died {attempt + 1} time(s) (last while running "
+                        f"{remaining[0].cell_id} episode {remaining[0].index}); finished "
+                        "episodes are saved, rerun to resume"
+                    ) from exc
+
+    def _run_pool(self, tasks: Sequence[CellTask], done: set[CellTask]) -> Iterator[dict[str, Any]]:
+        """Run ``tasks``, adding each to ``done`` when its record is yielded."""
         n = min(self.workers, len(tasks))
-        pool = ProcessPoolExecutor(
-            max_workers=n,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=_init_process,
-        )
-        queue = deque(tasks)
-        futures: set[Future[dict[str, Any]]] = set()
+        ctx = multiprocessing.get_context("spawn")
+        pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_init_process)
+        pending = deque(tasks)
+        futures: dict[Future[dict[str, Any]], CellTask] = {}
         try:
-            while queue or futures:
-                while queue and len(futures) < IN_FLIGHT_PER_WORKER * n:
-                    futures.add(pool.submit(_run_in_process, queue.popleft()))
-                finished, futures = wait(futures, return_when=FIRST_COMPLETED)
+            while pending or futures:
+                while pending and len(futures) < IN_FLIGHT_PER_WORKER * n:
+                    task = pending.popleft()
+                    futures[pool.submit(self.target, task)] = task
+                finished, _ = wait(list(futures), return_when=FIRST_COMPLETED)
                 for fut in finished:
-                    yield fut.result()
+                    task = futures.pop(fut)
+                    record = fut.result()
+                    done.add(task)
+                    yield record
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
 
