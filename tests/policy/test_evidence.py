@@ -81,14 +81,16 @@ def test_multilabel_competition_picks_the_larger_rho() -> None:
     assert c.last_label == "armchair"
 
 
-def test_no_multilabel_fixes_the_first_label_and_uses_the_latest_confidence() -> None:
+def test_no_multilabel_fixes_the_first_label_and_ignores_the_others() -> None:
     m = ObjectEvidenceMap(merge_radius=0.5, kappa=KAPPA, multilabel=False)
     m.add_view([obs("sofa", 0.6)], (0, 0), 0, never_visible)
     for k in range(1, 4):
         m.add_view([obs("armchair", 0.9)], (k, 0), k, never_visible)
     m.add_view([obs("sofa", 0.4)], (5, 0), 5, never_visible)
     label, rho = m.dominant_label(m.clusters[0])
-    assert label == "sofa" and rho == pytest.approx(0.4)
+    # Armchair evidence is not recorded; the sofa's two views accumulate: 2 * (1.0 / 2).
+    assert label == "sofa" and rho == pytest.approx(1.0)
+    assert "armchair" not in m.clusters[0].labels
 
 
 def test_association_by_radius_and_extent() -> None:

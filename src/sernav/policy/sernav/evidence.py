@@ -14,8 +14,10 @@ the strength ``r_o = sigma(rho_o(l*))`` with ``sigma(x) = 1 - exp(-x / kappa)`` 
 the relational evidence ``h_o = r_o b_g(l*)`` (Eq. 6).
 
 With ``multilabel=False`` (ablation ``no_multilabel``) a cluster's label is fixed by its
-first detection and its strength comes from the latest detection alone: no accumulation
-and no competition.
+first detection: detections of other labels on it are ignored, so there is no competition
+between labels, while the fixed label's multi-view support and reliability accumulate as
+usual (without that the ablation could never reach theta: sigma of one confidence is at
+most 0.49).
 """
 
 from __future__ import annotations
@@ -221,12 +223,10 @@ class ObjectEvidenceMap:
     # -------------------------------------------------------------------- read-out
 
     def dominant_label(self, cluster: ObjectCluster) -> tuple[str | None, float]:
-        """(l*, rho_o(l*)); with multilabel off, the first label and its latest confidence."""
+        """(l*, rho_o(l*)); with multilabel off, the first label and its rho."""
         if not self.multilabel:
-            ev = cluster.labels.get(cluster.first_label or "")
-            if ev is None:
-                return cluster.first_label, 0.0
-            return cluster.first_label, ev.latest_confidence
+            label = cluster.first_label
+            return label, 0.0 if label is None else cluster.label_reliability(label)
         best: tuple[str | None, float] = (None, 0.0)
         for label in sorted(cluster.labels):
             rho = cluster.label_reliability(label)
