@@ -2,9 +2,9 @@
 
 A scenario is a house in the documented house format (docs/house-format.md), a start pose
 and a target. :func:`run_scenario` builds a one-house dataset from it with the public
-dataset code, replaces the sampled episodes by the fixed one and runs the agent through the
-same loop as the evaluation runner (agent-visible observations only), recording per step the
-agent's position in plan coordinates, its phase and committed cluster.
+dataset code, replaces the sampled episodes by the fixed one and runs the agent with the
+evaluation runner itself, recording per step (through its step hook) the agent's position
+in plan coordinates, its phase and committed cluster.
 """
 
 from __future__ import annotations
@@ -18,13 +18,11 @@ from typing import Any
 import yaml
 
 from sernav.experiments.config import EvalConfig, PerceptionConfig
-from sernav.experiments.perception_setup import PerceptionSetup
-from sernav.experiments.runner import agent_view
-from sernav.experiments.taxonomy import classify_outcome
+from sernav.experiments.runner import EpisodeRunner
 from sernav.geometry import yaw_to_quaternion
+from sernav.policy.base import Agent
 from sernav.policy.config import AgentConfig
 from sernav.policy.navigation import NavigationAgent
-from sernav.policy.registry import SensorSpec, build_agent
 from sernav.sim.dataset import DatasetSource, ObjectNavDataset, build_split, parse_dataset_config
 from sernav.sim.env import ObjectNavEnv
 from sernav.sim.episodes import ObjectNavEpisode
@@ -99,43 +97,26 @@ def run_scenario(
     assert data.goals_for(episode), f"house {house['id']} has no goal of category {target}"
     data = dataclasses.replace(data, episodes=(episode,))
     cfg = EvalConfig(agent=agent, perception=PerceptionConfig(noise=noise))
-    env = ObjectNavEnv(data, config=cfg.env.model_copy(update={"max_episode_steps": max_steps}))
-    perception = PerceptionSetup(cfg.perception, cfg.seed)
-    sensors = SensorSpec(
-        intrinsics=cfg.env.intrinsics,
-        min_depth=cfg.env.min_depth,
-        max_depth=cfg.env.max_depth,
-        camera_height=cfg.env.camera_height,
+    cfg = cfg.model_copy(
+        update={"env": cfg.env.model_copy(update={"max_episode_steps": max_steps})}
     )
-    try:
-        obs = env.reset(episode_index=0)
-        bot = build_agent(agent, perception.bundle, sensors, data.vocabulary)
+    trace: list[StepRecord] = []
+    agents: list[NavigationAgent] = []
+
+    def record(step: int, bot: Agent, env: ObjectNavEnv) -> None:
         assert isinstance(bot, NavigationAgent)
-        perception.publish(obs, env)
-        bot.reset(target)
-        trace: list[StepRecord] = []
-        trajectory: list[tuple[float, float, float]] = []
-        while not env.episode_over:
-            state = env.agent_state
-            trajectory.append((state.position[0], state.position[2], state.yaw))
-            action = bot.act(agent_view(obs))
-            committed = bot.committed.cluster_id if bot.committed is not None else None
-            trace.append(
-                StepRecord(
-                    env.elapsed_steps, state.position[0], state.position[2], bot.phase, committed
-                )
-            )
-            obs = env.step(action)
-            perception.publish(obs, env)
-        metrics = env.get_metrics()
-        debug = bot.debug_state()
-        record = {
-            "metrics": metrics,
-            "steps": env.elapsed_steps,
-            "object_category": target,
-            "error": None,
-        }
-        reason = classify_outcome(record, env, debug, trajectory)
-        return ScenarioResult(metrics, reason, debug.stop_reason, trace, bot)
+        if not agents:
+            agents.append(bot)
+        state = env.agent_state  # the pose the action was chosen at
+        committed = bot.committed.cluster_id if bot.committed is not None else None
+        trace.append(StepRecord(step, state.position[0], state.position[2], bot.phase, committed))
+
+    runner = EpisodeRunner(cfg, data)
+    try:
+        rec = runner.run(0, on_step=record)
     finally:
-        env.close()
+        runner.close()
+    assert rec["error"] is None, rec.get("traceback")
+    return ScenarioResult(
+        rec["metrics"], rec["failure_reason"], rec["stop_reason"], trace, agents[0]
+    )
