@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 from sernav.errors import ConfigError
@@ -13,7 +14,7 @@ from sernav.policy.frontier import FrontierAgent
 from sernav.policy.navigation import NavigationParams
 from sernav.policy.sernav.agent import SerNavAgent, SerNavAgentParams
 from sernav.policy.sernav.decision import SerNavParams
-from sernav.policy.sernav.relations import load_relations
+from sernav.policy.sernav.relations import RelationSet, load_relations
 from sernav.policy.vlfm import VlfmAgent, VlfmParams
 
 AGENTS = ("frontier", "vlfm", "apexnav", "sernav")
@@ -29,19 +30,19 @@ class SensorSpec:
     camera_height: float
 
 
+@functools.lru_cache(maxsize=16)
+def _relations(source: str, vocabulary: str) -> RelationSet:
+    """A relation set, parsed and validated once per process (agents only read it)."""
+    return load_relations(source, vocabulary)
+
+
 def build_agent(
     config: AgentConfig, perception: Perception, sensors: SensorSpec, vocabulary: str
 ) -> Agent:
     """A fresh agent for one episode; ``vocabulary`` ("hm3d" / "mp3d") names the goal set."""
-    params = NavigationParams()
-    if abs(params.mapping.camera_height - sensors.camera_height) > 1e-9:
-        params = params.model_copy(
-            update={
-                "mapping": params.mapping.model_copy(
-                    update={"camera_height": sensors.camera_height}
-                )
-            }
-        )
+    base = NavigationParams()
+    mapping = base.mapping.model_copy(update={"camera_height": sensors.camera_height})
+    params = base.model_copy(update={"mapping": mapping})
     intr, lo, hi = sensors.intrinsics, sensors.min_depth, sensors.max_depth
     if config.name == "frontier":
         return FrontierAgent(perception, intr, params, lo, hi)
@@ -50,7 +51,7 @@ def build_agent(
     if config.name == "apexnav":
         return ApexNavAgent(perception, intr, params, ApexNavParams(), lo, hi, vocabulary)
     if config.name == "sernav":
-        relations = load_relations(config.relations, vocabulary)
+        relations = _relations(config.relations, vocabulary)
         decision = SerNavParams(radius=config.radius, theta=config.theta)
         agent_params = SerNavAgentParams(decision=decision)
         return SerNavAgent(
