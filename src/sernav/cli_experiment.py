@@ -1,4 +1,8 @@
-"""``sernav experiment``: regenerate one table or figure of the paper from a config.
+"""``sernav experiment``: regenerate tables and figures of the paper from their configs.
+
+``sernav experiment configs/*.yaml --out results`` regenerates the whole experiment section
+with one command: the configs run one after the other into one shared store, so a cell
+that several of them hold runs once.
 
 The command is a plain function; the main CLI registers it with
 ``app.command("experiment")(experiment_command)``.
@@ -6,8 +10,10 @@ The command is a plain function; the main CLI registers it with
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -15,12 +21,21 @@ from rich.markup import escape
 
 from sernav.errors import SernavError
 
+if TYPE_CHECKING:
+    from sernav.experiments.harness.run import ExperimentOutcome
+    from sernav.experiments.harness.spec import Experiment
+
 _console = Console(stderr=True)
 
 
 def experiment_command(
-    config: Annotated[
-        Path, typer.Argument(help="Experiment YAML (e.g. configs/table1_main.yaml).")
+    configs: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="CONFIG...",
+            help="Experiment YAMLs (e.g. configs/table1_main.yaml, or configs/*.yaml for "
+            "every table and figure), run in the order given.",
+        ),
     ],
     out: Annotated[
         Path,
@@ -50,11 +65,9 @@ def experiment_command(
         ),
     ] = None,
 ) -> None:
-    """Run every cell of an experiment (resuming), then write its report: report.md (tables
-    laid out like the paper's, 95% bootstrap intervals, failure taxonomy), summary.csv,
-    summary.json, episodes.csv and plots/."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
-
+    """Run every cell of each experiment (resuming), then write its report to OUT/<name>/:
+    report.md (tables laid out like the paper's, 95% bootstrap intervals, failure
+    taxonomy), summary.csv, summary.json, episodes.csv and plots/."""
     from sernav.experiments.harness.run import STORE_FILE, run_experiment
     from sernav.experiments.harness.spec import Experiment, parse_pin
     from sernav.experiments.harness.tables import main_table
@@ -62,54 +75,72 @@ def experiment_command(
     try:
         if episodes is not None and episodes < 1:
             raise _usage(f"--episodes {episodes}: need at least one episode")
-        experiment = Experiment.load(config)
-        spec = experiment.spec
+        # Every config is read before anything runs: a typo in the last one must not
+        # surface after hours of the first.
+        experiments = [Experiment.load(c) for c in configs]
+        names = [e.spec.name for e in experiments]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise _usage(f"experiment name '{repeated[0]}' is given twice: each writes OUT/<name>/")
         pins = dict(_cwd_relative(parse_pin(p)) for p in pin or [])
-        with Progress(
-            "[progress.description]{task.description}",
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            console=_console,
-            transient=True,
-        ) as bar:
-            task = bar.add_task(spec.name, total=None)
-
-            def progress(done: int, total: int) -> None:
-                bar.update(task, completed=done, total=total)
-
-            def notify(message: str) -> None:
-                bar.console.print(f"[dim]{escape(message)}[/dim]", highlight=False)
-
-            try:
-                outcome = run_experiment(
-                    experiment,
-                    out,
-                    episodes=episodes,
-                    workers=workers,
-                    backend=backend,
-                    ray_address=ray_address,
-                    pins=pins,
-                    progress=progress,
-                    notify=notify,
-                    report_only=report_only,
-                )
-            except KeyboardInterrupt:
-                _console.print(
-                    f"interrupted: finished episodes are in {out / STORE_FILE}; "
-                    "run the same command again to resume",
-                    highlight=False,
-                )
-                raise typer.Exit(code=130) from None
-        print("\n".join(main_table(spec, outcome.summaries)))
-        _console.print(
-            f"{outcome.new_episodes} new episodes in {outcome.wall_seconds:.1f} s; "
-            f"report: {outcome.report_dir / 'report.md'}",
-            highlight=False,
+        run = partial(
+            run_experiment,
+            out_dir=out,
+            episodes=episodes,
+            workers=workers,
+            backend=backend,
+            ray_address=ray_address,
+            pins=pins,
+            report_only=report_only,
         )
+        for experiment in experiments:
+            spec = experiment.spec
+            outcome = _run_with_progress(experiment, run, out / STORE_FILE)
+            if len(experiments) > 1:
+                print(f"\n## {spec.title or spec.name}\n")
+            print("\n".join(main_table(spec, outcome.summaries)))
+            _console.print(
+                f"{outcome.new_episodes} new episodes in {outcome.wall_seconds:.1f} s; "
+                f"report: {outcome.report_dir / 'report.md'}",
+                highlight=False,
+            )
     except SernavError as exc:
         _console.print(f"[red]error:[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
         raise typer.Exit(code=2) from None
+
+
+def _run_with_progress(
+    experiment: Experiment, run: Callable[..., ExperimentOutcome], store: Path
+) -> ExperimentOutcome:
+    """``run(experiment, progress=..., notify=...)`` under a progress bar; Ctrl-C leaves a
+    resumable ``store``."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    with Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=_console,
+        transient=True,
+    ) as bar:
+        task = bar.add_task(experiment.spec.name, total=None)
+
+        def progress(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        def notify(message: str) -> None:
+            bar.console.print(f"[dim]{escape(message)}[/dim]", highlight=False)
+
+        try:
+            return run(experiment, progress=progress, notify=notify)
+        except KeyboardInterrupt:
+            _console.print(
+                f"interrupted: finished episodes are in {store}; "
+                "run the same command again to resume",
+                highlight=False,
+            )
+            raise typer.Exit(code=130) from None
 
 
 def _cwd_relative(pin: tuple[str, object]) -> tuple[str, object]:
