@@ -107,6 +107,16 @@ def test_cluster_helpers() -> None:
 # ------------------------------------------------ same points as the whole-image lifting
 
 
+def _searched_radius_outliers(points: np.ndarray, radius: float, min_neighbors: int) -> np.ndarray:
+    """The outlier test as first written: a k-nearest search for every point."""
+    if points.shape[0] == 0 or min_neighbors <= 0:
+        return points
+    if points.shape[0] <= min_neighbors:
+        return points[:0]
+    dist, _ = cKDTree(points).query(points, k=min_neighbors + 1, distance_upper_bound=radius)
+    return points[np.asarray(dist)[:, -1] <= radius]
+
+
 def _whole_image_object_points(
     mask: np.ndarray, depth: np.ndarray, pose: Pose2D, config: ObjectMapConfig
 ) -> np.ndarray:
@@ -125,7 +135,9 @@ def _whole_image_object_points(
     sample[flat] = True
     cam = depth_to_camera_points(d, intr, sample.reshape(usable.shape))
     points = camera_to_episode(cam, pose, CAMERA_HEIGHT)
-    points = remove_radius_outliers(points, config.outlier_radius_m, config.outlier_min_neighbors)
+    points = _searched_radius_outliers(
+        points, config.outlier_radius_m, config.outlier_min_neighbors
+    )
     if points.shape[0] <= 1:
         cluster = points
     else:
@@ -186,3 +198,37 @@ def test_voxel_unique_keeps_the_first_point_of_each_voxel(
     pts = np.asarray(points, dtype=np.float64)
     _, first = np.unique(np.floor(pts / voxel).astype(np.int64), axis=0, return_index=True)
     np.testing.assert_array_equal(voxel_unique(pts, voxel), pts[np.sort(first)])
+
+
+@settings(max_examples=80)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    dense=st.integers(0, 1500),
+    sparse=st.integers(0, 60),
+    spread=st.sampled_from([0.01, 0.05, 0.2, 1.0]),
+    radius=st.sampled_from([0.05, 0.1, 0.25]),
+    min_neighbors=st.integers(0, 6),
+)
+def test_radius_outliers_decided_by_voxels_are_those_of_the_search(
+    seed: int, dense: int, sparse: int, spread: float, radius: float, min_neighbors: int
+) -> None:
+    rng = np.random.default_rng(seed)
+    surface = rng.uniform(0.0, 0.6, size=(dense, 2))
+    cloud = np.column_stack([surface, rng.normal(0.0, spread * 0.05, dense)])
+    lonely = rng.uniform(-2.0, 2.0, size=(sparse, 3)) * spread * 5.0
+    # Duplicates and points on voxel faces, where floor() and the distance test meet.
+    side = radius / math.sqrt(3.0)
+    lattice = np.round(rng.uniform(-3, 3, size=(sparse, 3))) * side
+    # Clumps of a few points, narrower and wider than a voxel: where a voxel's count and
+    # the search can disagree (too few points, or a voxel too large).
+    size = int(rng.integers(1, min_neighbors + 3))
+    centres = np.repeat(rng.uniform(-30, 30, size=(sparse, 1, 3)), size, axis=1)
+    width = rng.choice([0.5, 1.0, 1.5, 2.0], size=(sparse, 1, 1))
+    clumps = (centres + width * rng.uniform(0, 1, size=centres.shape)).reshape(-1, 3) * side
+    pts = np.vstack([cloud, lonely, cloud[: sparse // 2], lattice, clumps])
+    pts = pts + rng.uniform(-50, 50, 3)
+    pts = pts[rng.permutation(pts.shape[0])]
+    np.testing.assert_array_equal(
+        remove_radius_outliers(pts, radius, min_neighbors),
+        _searched_radius_outliers(pts, radius, min_neighbors),
+    )

@@ -9,6 +9,8 @@ such clouds per label, one point per voxel.
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 from numpy.typing import NDArray
@@ -87,15 +89,31 @@ def packed_keys(keys: NDArray[np.int64]) -> NDArray[np.int64]:
 
 
 def remove_radius_outliers(points: FloatArray, radius: float, min_neighbors: int) -> FloatArray:
-    """Drop points with fewer than ``min_neighbors`` other points within ``radius``."""
+    """Drop points with fewer than ``min_neighbors`` other points within ``radius``.
+
+    A point whose voxel of side ``radius / sqrt(3)`` (shrunk by a relative 1e-6, so that
+    any two points of one voxel are strictly closer than ``radius`` after rounding) holds
+    at least ``min_neighbors`` other points keeps without a search; only the others are
+    looked up in a KD-tree of all points. A lifted mask is dense, so most points are
+    decided by their voxel, and the result is the same as searching for every point.
+    """
     if points.shape[0] == 0 or min_neighbors <= 0:
         return points
     if points.shape[0] <= min_neighbors:
         return points[:0]
-    # A point keeps when its min_neighbors-th nearest other point lies within the radius:
-    # a k-nearest query stops there instead of counting every neighbour of a dense cloud.
-    dist, _ = cKDTree(points).query(points, k=min_neighbors + 1, distance_upper_bound=radius)
-    return points[np.asarray(dist)[:, -1] <= radius]
+    side = radius / math.sqrt(3.0) * (1.0 - 1e-6)
+    keys = packed_keys(np.floor(points / side).astype(np.int64))
+    _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    keep = counts[inverse.reshape(-1)] > min_neighbors
+    undecided = np.flatnonzero(~keep)
+    if undecided.size:
+        # A point keeps when its min_neighbors-th nearest other point lies within the
+        # radius: a k-nearest query stops there instead of counting every neighbour.
+        dist, _ = cKDTree(points).query(
+            points[undecided], k=min_neighbors + 1, distance_upper_bound=radius
+        )
+        keep[undecided] = np.asarray(dist)[:, -1] <= radius
+    return points[keep]
 
 
 def largest_cluster(points: FloatArray, eps: float) -> FloatArray:
