@@ -26,6 +26,7 @@ from sernav.mapping.frontiers import Frontier, make_frontier, split_cluster
 from sernav.planning.astar import OCTILE_OVER_EUCLID, SQRT2, SearchResult, astar
 from sernav.planning.config import PlannerConfig
 from sernav.planning.planner import GridPlanner
+from sernav.policy.sernav.agent import explored_fraction
 
 CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=np.uint8)
 
@@ -318,3 +319,41 @@ def test_reused_grids_and_fields_equal_a_fresh_planner(
             assert (path is None) == (ref is None)
             if path is not None and ref is not None:
                 assert np.array_equal(path.points, ref.points) and path.cost == ref.cost
+
+
+# ------------------------------------------------ explored fraction around a hypothesis node
+
+
+def _explored_fraction_as_written(
+    explored: NDArray[np.uint8], spec: GridSpec, center: tuple[float, float], radius: float
+) -> float:
+    """The explored fraction as first written: the disc built on every call."""
+    r_cells = int(np.ceil(radius / spec.resolution))
+    c = spec.to_cell(np.asarray(center, dtype=np.float64))[0]
+    r0, r1 = max(int(c[0]) - r_cells, 0), min(int(c[0]) + r_cells + 1, spec.shape[0])
+    c0, c1 = max(int(c[1]) - r_cells, 0), min(int(c[1]) + r_cells + 1, spec.shape[1])
+    if r0 >= r1 or c0 >= c1:
+        return 0.0
+    rows = np.arange(r0, r1)[:, None] - int(c[0])
+    cols = np.arange(c0, c1)[None, :] - int(c[1])
+    disc = rows**2 + cols**2 <= r_cells**2
+    total = int(disc.sum())
+    if total == 0:
+        return 0.0
+    return float((explored[r0:r1, c0:c1][disc] > 0).sum()) / total
+
+
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    x=st.floats(-4.0, 4.0),
+    y=st.floats(-4.0, 4.0),
+    radius=st.sampled_from([0.05, 0.5, 1.0, 2.3, 3.0]),
+)
+def test_explored_fraction_with_a_cached_disc_is_the_fraction_as_written(
+    seed: int, x: float, y: float, radius: float
+) -> None:
+    rng = np.random.default_rng(seed)
+    explored = (rng.random(SPEC.shape) < rng.random()).astype(np.uint8)
+    # Centres inside, on the border of and outside the map, and discs wider than it.
+    got = explored_fraction(explored, SPEC, (x, y), radius)
+    assert got == _explored_fraction_as_written(explored, SPEC, (x, y), radius)

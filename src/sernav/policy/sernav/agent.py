@@ -20,6 +20,7 @@ Design choices the paper leaves open are explained in ``docs/method.md``.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 
@@ -66,23 +67,34 @@ class SerNavAgentParams(StrictModel):
     same_frontier_m: float = Field(default=0.5, gt=0.0)
 
 
+@functools.cache
+def _disc(r_cells: int) -> NDArray[np.bool_]:
+    """Cells within ``r_cells`` of the centre of a ``(2 r + 1, 2 r + 1)`` window (read-only)."""
+    offsets = np.arange(-r_cells, r_cells + 1)
+    disc = offsets[:, None] ** 2 + offsets[None, :] ** 2 <= r_cells**2
+    disc.setflags(write=False)
+    return disc
+
+
 def explored_fraction(
     explored: NDArray[np.uint8], spec: GridSpec, center: tuple[float, float], radius: float
 ) -> float:
     """Fraction of the map cells within ``radius`` of ``center`` that are explored."""
     r_cells = int(np.ceil(radius / spec.resolution))
     c = spec.to_cell(np.asarray(center, dtype=np.float64))[0]
-    r0, r1 = max(int(c[0]) - r_cells, 0), min(int(c[0]) + r_cells + 1, spec.shape[0])
-    c0, c1 = max(int(c[1]) - r_cells, 0), min(int(c[1]) + r_cells + 1, spec.shape[1])
+    ci, cj = int(c[0]), int(c[1])
+    r0, r1 = max(ci - r_cells, 0), min(ci + r_cells + 1, spec.shape[0])
+    c0, c1 = max(cj - r_cells, 0), min(cj + r_cells + 1, spec.shape[1])
     if r0 >= r1 or c0 >= c1:
         return 0.0
-    rows = np.arange(r0, r1)[:, None] - int(c[0])
-    cols = np.arange(c0, c1)[None, :] - int(c[1])
-    disc = rows**2 + cols**2 <= r_cells**2
-    total = int(disc.sum())
+    # The disc's part inside the map (called per hypothesis node per step: the disc is
+    # built once per radius).
+    di, dj = r_cells - ci, r_cells - cj
+    disc = _disc(r_cells)[r0 + di : r1 + di, c0 + dj : c1 + dj]
+    total = int(np.count_nonzero(disc))
     if total == 0:
         return 0.0
-    return float((explored[r0:r1, c0:c1][disc] > 0).sum()) / total
+    return float(np.count_nonzero(explored[r0:r1, c0:c1][disc])) / total
 
 
 @dataclass(frozen=True)
