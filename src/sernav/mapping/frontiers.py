@@ -98,7 +98,7 @@ class FrontierMap:
         # only (raster order, as np.nonzero gives them) rather than mapping every cell.
         count, labels = cv2.connectedComponents(crop, connectivity=8)
         rows, cols = np.nonzero(crop)
-        lab = labels[rows, cols]
+        lab = np.asarray(labels[rows, cols], dtype=np.intp)
         area = np.bincount(lab, minlength=count)
         keep = np.nonzero(area[1:] >= self.config.min_cells)[0] + 1
         if keep.size == 0:

@@ -77,7 +77,9 @@ class RelationFileSpec(StrictModel):
     def _null_entries_are_empty(cls, data: object) -> object:
         """``chair:`` with nothing under it reads as an empty entry (reported as such)."""
         if isinstance(data, dict) and isinstance(data.get("targets"), dict):
-            targets = {k: ({} if v is None else v) for k, v in data["targets"].items()}
+            targets: dict[object, object] = {
+                k: ({} if v is None else v) for k, v in data["targets"].items()
+            }
             return {**data, "targets": targets}
         return data
 
