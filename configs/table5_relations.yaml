@@ -29,6 +29,8 @@ table:
   rows: [relations]
   row_header: Relation Source
   metrics: [success, spl, soft_spl]
+paired:
+  - {axis: relations, reference: default}
 plots:
   - {kind: bars, name: relations, title: "Relation source", x: relations,
      y: [success, spl, soft_spl]}
