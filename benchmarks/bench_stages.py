@@ -5,9 +5,12 @@ other jobs as much as ours. This runs the same bench (:func:`sernav.experiments.
 with the stage clock on this process's CPU time, and Mesa's llvmpipe rasterising in the
 calling thread (``LP_NUM_THREADS=0``, set here before the renderer's GL context exists), so
 every stage's CPU time is counted and nothing else's is. Prints one JSON object: per-stage
-median / mean ms per step, the steps and the load average before and after::
+median / mean ms per step, the steps and the load average before and after; with
+``--by-step K`` also the stages of steps ``[0, K)``, ``[K, 2K)``, ... of their episodes (how a
+step's cost grows with the episode's maps)::
 
     python benchmarks/bench_stages.py --agent sernav --episodes 3
+    python benchmarks/bench_stages.py --split val --episodes 12 --pick spread --by-step 100
 
 Run it beside another checkout (``PYTHONPATH=/other/src python benchmarks/bench_stages.py``)
 for before / after comparisons; CPU time still grows somewhat on a loaded machine (caches),
@@ -21,6 +24,7 @@ import functools
 import json
 import os
 import time
+from collections import Counter
 
 os.environ["LP_NUM_THREADS"] = "0"  # before any GL context: the rasteriser is this thread
 
@@ -36,6 +40,8 @@ def main() -> None:
     parser.add_argument("--split", default="val-mini")
     parser.add_argument("--noise", default="gdino")
     parser.add_argument("--episodes", type=int, default=3)
+    parser.add_argument("--pick", choices=["first", "spread"], default="first")
+    parser.add_argument("--by-step", type=int, default=0, metavar="K")
     args = parser.parse_args()
     base = EvalConfig()
     config = base.model_copy(
@@ -43,6 +49,7 @@ def main() -> None:
             "dataset": args.dataset,
             "split": args.split,
             "episodes": args.episodes,
+            "pick": args.pick,
             "agent": AgentConfig.model_validate({"name": args.agent}),
             "perception": base.perception.model_copy(update={"noise": args.noise}),
         }
@@ -59,10 +66,18 @@ def main() -> None:
         "episodes": args.episodes,
         "steps": result.steps,
         "clock": "process CPU time",
+        "pick": args.pick,
         "stages_ms": {k: vars(v) for k, v in result.stats().items()},
         "load_before": [round(x, 2) for x in load_before],
         "load_after": [round(x, 2) for x in os.getloadavg()],
     }
+    if args.by_step > 0:
+        width = args.by_step
+        counts = Counter(k // width * width for k in result.episode_steps)
+        out["by_episode_step"] = {
+            str(first): {"steps": counts[first], **{k: vars(v) for k, v in stats.items()}}
+            for first, stats in result.stats_by_episode_step(width).items()
+        }
     print(json.dumps(out))
 
 

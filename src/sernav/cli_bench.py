@@ -19,6 +19,7 @@ from sernav.cli_options import (
     DatasetSeedOption,
     NoiseOption,
     PerceptionOption,
+    PickOption,
     RelationsOption,
     SeedOption,
     SplitOption,
@@ -42,8 +43,9 @@ def bench_command(
     noise: NoiseOption = None,
     perception: PerceptionOption = None,
     episodes: Annotated[
-        int, typer.Option(min=1, help="Time the first N episodes of the split.")
+        int, typer.Option(min=1, help="Time N episodes of the split (see --pick).")
     ] = 3,
+    pick: PickOption = None,
     config: ConfigOption = None,
     dataset_seed: DatasetSeedOption = None,
     seed: SeedOption = None,
@@ -64,6 +66,7 @@ def bench_command(
                 "dataset": dataset,
                 "split": split,
                 "episodes": episodes,
+                "pick": pick,
                 "dataset_seed": dataset_seed,
                 "seed": seed,
                 **agent_overrides(agent, variant, relations),
@@ -88,7 +91,8 @@ def _print_table(report: dict[str, Any]) -> None:
     seen_by = f"models {setup['models']}" if setup.get("models") else f"noise {setup['noise']}"
     table = Table(
         title=f"{setup['agent']} | {setup['dataset']} {setup['split']} | {seen_by}"
-        f" | {width}x{height} {setup['renderer']} | {setup['episodes']} episodes, "
+        f" | {width}x{height} {setup['renderer']} | {setup['episodes']} episodes"
+        f" ({setup['pick']}), "
         f"{report['steps']} steps"
     )
     table.add_column("stage")

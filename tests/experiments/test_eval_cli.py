@@ -22,6 +22,9 @@ from typer.testing import CliRunner
 from sernav.cli import app
 from sernav.cli_bench import bench_command
 from sernav.experiments.bench import StageClock
+from sernav.experiments.selection import pick_episodes
+from sernav.sim.dataset import ObjectNavDataset
+from sernav.sim.factory import resolve_dataset
 from sernav.timing import STAGES
 
 pytestmark = pytest.mark.slow
@@ -244,6 +247,23 @@ def test_bench_prints_a_table(config_file: Path) -> None:
     assert result.exit_code == 0, result.output
     rows = {line.split("│")[1].strip() for line in result.stdout.splitlines() if "│" in line}
     assert set(STAGES) <= rows
+
+
+def test_bench_spread_times_the_episodes_eval_would_spread_over_houses(
+    config_file: Path,
+) -> None:
+    args = ["bench", "--config", str(config_file), "--episodes", "2", "--pick", "spread"]
+    result = CliRunner().invoke(bench_app(), [*args, "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    data = resolve_dataset("hm3d-like", "val-mini")
+    dataset = ObjectNavDataset.load(data.root / data.split / f"{data.split}.json.gz")
+    order = pick_episodes([e.scene_id for e in dataset.episodes], 2, "spread")
+    chosen = [dataset.episodes[i] for i in order]
+    assert [e["episode_id"] for e in report["episodes"]] == [e.episode_id for e in chosen]
+    # One episode in each of two houses (the first two of the split share a house).
+    assert len({e.scene_id for e in chosen}) == 2
+    assert report["setup"]["pick"] == "spread"
 
 
 def test_bench_bad_option_is_an_error() -> None:

@@ -1,6 +1,7 @@
 """Per-stage timing of the navigation loop (``sernav bench``).
 
-Runs a fixed set of episodes (the first N of a split) in this process through the one
+Runs a fixed set of episodes (the first N of a split, or N spread over its houses with
+``pick="spread"``, as ``sernav eval`` picks them) in this process through the one
 episode loop (:func:`~sernav.experiments.episode.run_episode`) with a :class:`StageClock`
 as its timer. The code marks its own stages (:mod:`sernav.timing`): the maps, the path
 follower and the shared exploration loop; the detector and image-text scorer are wrapped
@@ -41,6 +42,7 @@ from numpy.typing import NDArray
 from sernav.experiments.config import EvalConfig
 from sernav.experiments.episode import AgentEnv, EpisodeHooks, run_episode
 from sernav.experiments.perception_setup import PerceptionSetup
+from sernav.experiments.selection import pick_episodes
 from sernav.perception.base import Detection, Detector, ImageTextScorer, Perception
 from sernav.policy.core.agent import Agent
 from sernav.policy.registry import build_agent
@@ -157,6 +159,8 @@ class BenchResult:
     episodes: list[BenchEpisode]
     #: Seconds per stage, one dict per step (all episodes, in order).
     samples: list[dict[str, float]] = field(default_factory=list)
+    #: For each sample, its step's index within its episode (0 = the first step).
+    episode_steps: list[int] = field(default_factory=list)
 
     @property
     def steps(self) -> int:
@@ -169,6 +173,17 @@ class BenchResult:
         out["map_plan"] = StageStats.of([sum(x[s] for s in MAP_PLAN_STAGES) for x in self.samples])
         out["total"] = StageStats.of([sum(x.values()) for x in self.samples])
         return out
+
+    def stats_by_episode_step(self, width: int) -> dict[int, dict[str, StageStats]]:
+        """:meth:`stats` of the steps whose index within their episode lies in
+        ``[k, k + width)``, keyed by ``k`` (a multiple of ``width``): how the cost of a step
+        grows as an episode's maps and object store grow."""
+        if width < 1:
+            raise ValueError(f"width must be at least 1, got {width}")
+        buckets: dict[int, list[dict[str, float]]] = {}
+        for sample, step in zip(self.samples, self.episode_steps, strict=True):
+            buckets.setdefault(step // width * width, []).append(sample)
+        return {k: BenchResult(self.setup, [], rows).stats() for k, rows in sorted(buckets.items())}
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -184,19 +199,22 @@ def run_bench(
     notify: Callable[[str], None] | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> BenchResult:
-    """Time the first ``config.episodes`` (default 3) episodes of the split, step by step,
-    in this process (``workers`` and the picture options are ignored)."""
+    """Time ``config.episodes`` (default 3) episodes of the split, step by step, in this
+    process: the first ones, or with ``config.pick`` "spread" one per house round-robin, the
+    episodes ``sernav eval`` runs first with that config (``workers`` and the picture
+    options are ignored)."""
     data = resolve_dataset(config.dataset, config.split, seed=config.dataset_seed)
     dataset = ObjectNavDataset.load(data.root / data.split / f"{data.split}.json.gz")
     wanted = DEFAULT_EPISODES if config.episodes is None else config.episodes
-    count = min(wanted, len(dataset.episodes))
+    indices = pick_episodes([e.scene_id for e in dataset.episodes], wanted, config.pick)
+    count = len(indices)
     bench = _Bench(config, dataset, ObjectNavEnv(dataset, config=config.env, notify=notify))
     result = BenchResult(setup={}, episodes=[])
     try:
-        for index in range(count):
+        for done, index in enumerate(indices):
             if progress is not None:
-                progress(index, count)
-            result.episodes.append(bench.episode(index, result.samples))
+                progress(done, count)
+            result.episodes.append(bench.episode(index, result))
         result.setup = {
             "dataset": config.dataset,
             "split": config.split,
@@ -208,6 +226,7 @@ def run_bench(
             "image": [config.env.width, config.env.height],
             "renderer": bench.env.unwrapped.renderer_backend,
             "episodes": count,
+            "pick": config.pick,
         }
     finally:
         bench.env.close()
@@ -219,15 +238,16 @@ def run_bench(
 class _StepSamples(EpisodeHooks):
     """Takes the clock's stage times after every env step."""
 
-    def __init__(self, clock: StageClock, samples: list[dict[str, float]]) -> None:
+    def __init__(self, clock: StageClock, result: BenchResult) -> None:
         self.clock = clock
-        self.samples = samples
+        self.result = result
 
     def on_start(self, env: AgentEnv, agent: Agent) -> None:
         self.clock.take_step()  # drop what construction and reset did
 
     def on_env_step(self, step: int, env: AgentEnv) -> None:
-        self.samples.append(self.clock.take_step())
+        self.result.samples.append(self.clock.take_step())
+        self.result.episode_steps.append(step)
 
 
 class _Bench:
@@ -247,11 +267,11 @@ class _Bench:
         )
         self.sensors = config.env.sensor_spec()
 
-    def episode(self, index: int, samples: list[dict[str, float]]) -> BenchEpisode:
+    def episode(self, index: int, result: BenchResult) -> BenchEpisode:
         ep = self.dataset.episodes[index]
         agent = build_agent(self.config.agent, self.bundle, self.sensors, self.dataset.vocabulary)
         outcome = run_episode(
-            self.env, agent, index, [_StepSamples(self.clock, samples)], timer=self.clock
+            self.env, agent, index, [_StepSamples(self.clock, result)], timer=self.clock
         )
         return BenchEpisode(
             episode_id=ep.episode_id,
