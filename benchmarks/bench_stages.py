@@ -24,7 +24,6 @@ import functools
 import json
 import os
 import time
-from collections import Counter
 
 os.environ["LP_NUM_THREADS"] = "0"  # before any GL context: the rasteriser is this thread
 
@@ -72,11 +71,9 @@ def main() -> None:
         "load_after": [round(x, 2) for x in os.getloadavg()],
     }
     if args.by_step > 0:
-        width = args.by_step
-        counts = Counter(k // width * width for k in result.episode_steps)
         out["by_episode_step"] = {
-            str(first): {"steps": counts[first], **{k: vars(v) for k, v in stats.items()}}
-            for first, stats in result.stats_by_episode_step(width).items()
+            str(first): {"steps": part.steps, **{k: vars(v) for k, v in part.stats().items()}}
+            for first, part in result.by_episode_step(args.by_step).items()
         }
     print(json.dumps(out))
 

@@ -174,16 +174,22 @@ class BenchResult:
         out["total"] = StageStats.of([sum(x.values()) for x in self.samples])
         return out
 
-    def stats_by_episode_step(self, width: int) -> dict[int, dict[str, StageStats]]:
-        """:meth:`stats` of the steps whose index within their episode lies in
-        ``[k, k + width)``, keyed by ``k`` (a multiple of ``width``): how the cost of a step
-        grows as an episode's maps and object store grow."""
+    def by_episode_step(self, width: int) -> dict[int, BenchResult]:
+        """The steps whose index within their episode lies in ``[k, k + width)``, keyed by
+        ``k`` (a multiple of ``width``): how the cost of a step grows as an episode's maps
+        and object store grow."""
         if width < 1:
             raise ValueError(f"width must be at least 1, got {width}")
-        buckets: dict[int, list[dict[str, float]]] = {}
+        buckets: dict[int, BenchResult] = {}
         for sample, step in zip(self.samples, self.episode_steps, strict=True):
-            buckets.setdefault(step // width * width, []).append(sample)
-        return {k: BenchResult(self.setup, [], rows).stats() for k, rows in sorted(buckets.items())}
+            bucket = buckets.setdefault(step // width * width, BenchResult(self.setup, []))
+            bucket.samples.append(sample)
+            bucket.episode_steps.append(step)
+        return dict(sorted(buckets.items()))
+
+    def stats_by_episode_step(self, width: int) -> dict[int, dict[str, StageStats]]:
+        """:meth:`stats` of each part of :meth:`by_episode_step`."""
+        return {k: part.stats() for k, part in self.by_episode_step(width).items()}
 
     def to_json(self) -> dict[str, Any]:
         return {
