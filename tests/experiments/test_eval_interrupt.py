@@ -14,6 +14,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -24,6 +25,19 @@ from sernav.experiments.harness.worker import CellTask
 from sernav.experiments.records import EpisodeRecord
 
 pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(autouse=True)
+def ctrl_c_raises() -> Iterator[None]:
+    """Ctrl-C raises KeyboardInterrupt here and in the ``sernav eval`` child, even when the
+    test run itself was started in the background (``cmd &`` without job control starts
+    it with SIGINT ignored, which a child would inherit across exec; a handled signal is
+    reset to the default there instead)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def slow_but_the_first(task: CellTask) -> EpisodeRecord:
