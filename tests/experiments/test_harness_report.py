@@ -160,6 +160,18 @@ def test_report_of_cells_without_results(tmp_path: Path) -> None:
     assert data["cells"][0]["metrics"]["success"]["mean"] is None
 
 
+def test_a_plot_without_results_removes_its_earlier_picture(tmp_path: Path) -> None:
+    exp = experiment(tmp_path, TWO_AGENTS)
+    out = tmp_path / "out"
+    write_report(exp.spec, _summaries(exp), out, RunInfo.here("local", 1, 8, 32, 1.0))
+    assert (out / "plots" / "bars.png").is_file()
+    empty = [summarize_cell(c, [], 0) for c in expand_cells(exp)]
+    files = write_report(exp.spec, empty, out, RunInfo.here("local", 1, 1, 0, 0))
+    assert "bars: no results yet" in files["report.md"].read_text()
+    assert not (out / "plots" / "bars.png").exists()
+    assert "plots/bars.png" not in files
+
+
 @pytest.mark.parametrize(
     "name",
     [

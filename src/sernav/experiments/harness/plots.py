@@ -52,16 +52,21 @@ def axis_title(metric: str) -> str:
 def write_plots(
     spec: ExperimentSpec, summaries: Sequence[CellSummary], folder: Path
 ) -> dict[str, Path | None]:
-    """Every plot of ``spec`` into ``folder``; a plot with no data yet maps to None."""
+    """Every plot of ``spec`` into ``folder``; a plot with no data yet maps to None.
+
+    A plot with no data also removes the picture an earlier invocation left under its name
+    (e.g. a report filtered to other cells), so the folder never shows figures that the
+    report beside it does not describe."""
     folder.mkdir(parents=True, exist_ok=True)
     out: dict[str, Path | None] = {}
     for plot in spec.plots:
+        path = folder / f"{plot.name}.png"
         chosen = [s for s in summaries if s.ran and matches(s.cell, plot.where)]
         fig = _draw(spec, plot, chosen) if chosen else None
         if fig is None:
+            path.unlink(missing_ok=True)
             out[plot.name] = None
             continue
-        path = folder / f"{plot.name}.png"
         fig.savefig(path, dpi=120, bbox_inches="tight")
         out[plot.name] = path
     return out
