@@ -172,6 +172,22 @@ def test_a_plot_without_results_removes_its_earlier_picture(tmp_path: Path) -> N
     assert "plots/bars.png" not in files
 
 
+def test_a_filtered_plot_without_results_names_its_filter(tmp_path: Path) -> None:
+    body = TWO_AGENTS.replace(
+        "y: [success, spl]}", "y: [success, spl], where: {dataset: hm3d-like}}"
+    )
+    exp = experiment(tmp_path, body)
+    only_mp3d = [
+        s if s.cell.axes["dataset"] == "mp3d-like" else summarize_cell(s.cell, [], 0)
+        for s in _summaries(exp)
+    ]
+    files = write_report(
+        exp.spec, only_mp3d, tmp_path / "out", RunInfo.here("local", 1, 8, 16, 1.0)
+    )
+    assert "- bars: no results yet for dataset=hm3d-like" in files["report.md"].read_text()
+    assert "plots/scatter.png" in files  # the unfiltered plot still draws
+
+
 @pytest.mark.parametrize(
     "name",
     [

@@ -164,7 +164,11 @@ def markdown_report(
         for plot in spec.plots:
             path = plots.get(plot.name)
             if path is None:
-                lines += [f"- {plot.name}: no results yet", ""]
+                # A plot drawn only for some cells (``where``) says which, so a report
+                # filtered to other cells does not read as if nothing had run.
+                where = ", ".join(f"{axis}={value}" for axis, value in plot.where.items())
+                only = f" for {where}" if where else ""
+                lines += [f"- {plot.name}: no results yet{only}", ""]
             else:
                 lines += [f"![{plot.title or plot.name}](plots/{path.name})", ""]
     lines += ["## Cells", "", *cells_table(spec, summaries), ""]
