@@ -101,9 +101,22 @@ def test_interrupted_experiment_resumes_without_repeating(
     assert len(first) == 2
     first_lines = (out / STORE_FILE).read_text().splitlines()
 
-    partial = run_experiment(exp, out, episodes=2, report_only=True)
+    notices: list[str] = []
+    progressed: list[int] = []
+    partial = run_experiment(
+        exp,
+        out,
+        episodes=2,
+        report_only=True,
+        notify=notices.append,
+        progress=lambda done, total: progressed.append(done),
+    )
     assert partial.new_episodes == 0 and sum(s.n for s in partial.summaries) == 2
-    assert "incomplete (2 to go)" in (partial.report_dir / "report.md").read_text()
+    assert progressed == []  # nothing runs, so no "0 of 4 to run (4 on record)"
+    assert "report only: 2 of 4 episodes on record, none run" in notices
+    report = (partial.report_dir / "report.md").read_text()
+    assert "incomplete (2 to go)" in report
+    assert "1 of 2 cells have results (2 episodes; asked for first 2 episodes" in report
 
     outcome = run_experiment(exp, out, episodes=2)
     assert outcome.new_episodes == 2  # only the two missing episodes ran
@@ -116,6 +129,12 @@ def test_interrupted_experiment_resumes_without_repeating(
     again = run_experiment(exp, out, episodes=2)
     assert again.new_episodes == 0
 
+    short = run_experiment(exp, out, episodes=3, report_only=True)
+    header = (short.report_dir / "report.md").read_text().splitlines()[2]
+    assert header.startswith(
+        "2 of 2 cells have results (4 episodes; asked for first 3 episodes of each cell's "
+        "split; 2 of these cells incomplete)."
+    )
     more = run_experiment(exp, out, episodes=3)  # asking for more extends the cells
     assert more.new_episodes == 2
     assert all(s.n == 3 for s in more.summaries)

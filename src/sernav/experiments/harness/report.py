@@ -110,6 +110,7 @@ def markdown_report(
 ) -> str:
     ran = [s for s in summaries if s.ran]
     episodes = sum(s.n for s in ran)
+    short = sum(1 for s in ran if s.n < s.wanted)
     lines = [f"# {spec.title}", ""]
     if spec.description:
         lines += [spec.description.strip(), ""]
@@ -121,8 +122,10 @@ def markdown_report(
         else f"{info.episodes_per_cell} spread over the houses of"
     )
     lines += [
-        f"{len(ran)} of {len(summaries)} cells have results ({episodes} episodes; {cap} "
-        f"episodes of each cell's split). Last invocation: backend `{info.backend}`, "
+        f"{len(ran)} of {len(summaries)} cells have results ({episodes} episodes; asked for "
+        f"{cap} episodes of each cell's split"
+        f"{f'; {short} of these cells incomplete' if short else ''}). "
+        f"Last invocation: backend `{info.backend}`, "
         f"{info.workers} worker(s), {info.new_episodes} new episodes in "
         f"{info.wall_seconds:.1f} s on {info.machine} ({info.cpus} CPUs), "
         f"finished {info.finished_utc}.",

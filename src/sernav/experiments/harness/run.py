@@ -108,11 +108,14 @@ def run_experiment(
         for i, ep_id in picked[c.id]
         if episode_key(c.id, ep_id) not in store
     ]
-    if report_only:
-        tasks = []
     total = sum(len(w) for w in wanted.values())
+    if report_only:
+        # Nothing runs, so no progress: the count on record is the news.
+        if notify is not None:
+            notify(f"report only: {total - len(tasks)} of {total} episodes on record, none run")
+        tasks = []
     done = total - len(tasks)
-    if progress is not None:
+    if progress is not None and not report_only:
         progress(done, total)
     for record in runner.run(tasks):
         store.append(record)
