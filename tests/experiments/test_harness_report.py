@@ -13,6 +13,7 @@ import pytest
 
 from sernav.experiments.harness.aggregate import CellSummary, pool, summarize_cell
 from sernav.experiments.harness.cells import Cell, episode_key, expand_cells
+from sernav.experiments.harness.plots import incomplete_note
 from sernav.experiments.harness.report import RunInfo, write_report
 from sernav.experiments.harness.spec import Experiment
 from sernav.experiments.harness.tables import format_pooled, main_table
@@ -148,6 +149,19 @@ def test_report_files(tmp_path: Path) -> None:
     assert len(episodes) == 32
     for name in ("plots/bars.png", "plots/scatter.png"):
         assert files[name].stat().st_size > 1000
+
+
+def test_a_plot_of_incomplete_cells_says_which_and_how_far(tmp_path: Path) -> None:
+    exp = experiment(tmp_path, TWO_AGENTS)
+    whole = _summaries(exp)
+    assert incomplete_note(exp.spec, whole) is None
+    cell = whole[1].cell
+    short = summarize_cell(cell, [record(cell, i, True, 0.4, 50) for i in range(3)], 8)
+    chosen = [whole[0], short, *whole[2:]]
+    assert incomplete_note(exp.spec, chosen) == "incomplete: Frontier / mp3d-like (3 of 8 episodes)"
+    assert incomplete_note(exp.spec, [short]) == f"incomplete: {cell.id} (3 of 8 episodes)"
+    files = write_report(exp.spec, chosen, tmp_path / "out", RunInfo.here("local", 1, 8, 27, 1.0))
+    assert files["plots/bars.png"].stat().st_size > 1000
 
 
 def test_report_of_cells_without_results(tmp_path: Path) -> None:

@@ -21,6 +21,7 @@ from sernav.experiments.harness.aggregate import (
     pool,
     value_label,
 )
+from sernav.experiments.harness.axes import format_value
 from sernav.experiments.harness.metrics import METRICS
 from sernav.experiments.harness.spec import ExperimentSpec, PlotSpec
 
@@ -67,9 +68,31 @@ def write_plots(
             path.unlink(missing_ok=True)
             out[plot.name] = None
             continue
+        note = incomplete_note(spec, chosen)
+        if note is not None:
+            # A partial cell's bar looks like a whole one; the footnote says it is not.
+            fig.text(0.5, -0.02, note, ha="center", va="top", fontsize=7, wrap=True)
         fig.savefig(path, dpi=120, bbox_inches="tight")
         out[plot.name] = path
     return out
+
+
+def incomplete_note(spec: ExperimentSpec, chosen: Sequence[CellSummary]) -> str | None:
+    """The footnote of a plot that draws cells holding fewer episodes than asked for, e.g.
+    ``incomplete: w/o Similar Inhibition (530 of 1000 episodes)``; None when all are whole.
+    Cells are named by the axes that tell the plotted cells apart."""
+    short = [s for s in chosen if s.n < s.wanted]
+    if not short:
+        return None
+    varying = [
+        a for a in chosen[0].cell.axes if len({format_value(s.cell.axes[a]) for s in chosen}) > 1
+    ]
+    names = [
+        f"{combo_label(spec, s.cell, varying) if varying else s.cell.id} "
+        f"({s.n} of {s.wanted} episodes)"
+        for s in short
+    ]
+    return "incomplete: " + "; ".join(names)
 
 
 def _draw(spec: ExperimentSpec, plot: PlotSpec, chosen: Sequence[CellSummary]) -> Figure | None:
