@@ -69,6 +69,7 @@ def experiment_command(
     """Run every cell of each experiment (resuming), then write its report to OUT/<name>/:
     report.md (tables laid out like the paper's, 95% bootstrap intervals, failure
     taxonomy), summary.csv, summary.json, episodes.csv and plots/."""
+    from sernav.experiments.harness.aggregate import incomplete_note
     from sernav.experiments.harness.run import STORE_FILE, run_experiment
     from sernav.experiments.harness.spec import Experiment, parse_pin
     from sernav.experiments.harness.tables import main_table
@@ -104,6 +105,9 @@ def experiment_command(
             if len(experiments) > 1:
                 print(f"\n## {spec.title or spec.name}\n")
             print("\n".join(main_table(spec, outcome.summaries)))
+            note = incomplete_note(spec, [s for s in outcome.summaries if s.ran])
+            if note is not None:
+                print(note)
             console.print(
                 f"{outcome.new_episodes} new episodes in {outcome.wall_seconds:.1f} s; "
                 f"report: {outcome.report_dir / 'report.md'}",

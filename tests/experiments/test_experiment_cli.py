@@ -36,6 +36,16 @@ def test_several_configs_share_one_store_and_each_gets_a_report(tmp_path: Path) 
     assert len((out / STORE_FILE).read_text().splitlines()) == 2
     assert "## Small grid" in result.stdout
 
+    asked_more = CliRunner().invoke(
+        app, ["experiment", str(first), "--out", str(out), "--episodes", "2", "--report-only"]
+    )
+    assert asked_more.exit_code == 0, asked_more.output
+    assert "report only: 2 of 4 episodes on record, none run" in asked_more.output
+    assert (
+        "incomplete: noise_scale=0 (1 of 2 episodes); noise_scale=1 (1 of 2 episodes)"
+        in asked_more.stdout
+    )
+
 
 def test_a_bad_config_anywhere_stops_the_command_before_anything_runs(tmp_path: Path) -> None:
     good = _config(tmp_path, "good")

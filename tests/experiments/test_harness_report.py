@@ -11,9 +11,13 @@ from typing import Any
 
 import pytest
 
-from sernav.experiments.harness.aggregate import CellSummary, pool, summarize_cell
+from sernav.experiments.harness.aggregate import (
+    CellSummary,
+    incomplete_note,
+    pool,
+    summarize_cell,
+)
 from sernav.experiments.harness.cells import Cell, episode_key, expand_cells
-from sernav.experiments.harness.plots import incomplete_note
 from sernav.experiments.harness.report import RunInfo, write_report
 from sernav.experiments.harness.spec import Experiment
 from sernav.experiments.harness.tables import format_pooled, main_table
@@ -158,7 +162,10 @@ def test_a_plot_of_incomplete_cells_says_which_and_how_far(tmp_path: Path) -> No
     cell = whole[1].cell
     short = summarize_cell(cell, [record(cell, i, True, 0.4, 50) for i in range(3)], 8)
     chosen = [whole[0], short, *whole[2:]]
-    assert incomplete_note(exp.spec, chosen) == "incomplete: Frontier / mp3d-like (3 of 8 episodes)"
+    # agent has labels in the spec, dataset has none
+    assert incomplete_note(exp.spec, chosen) == (
+        "incomplete: Frontier / dataset=mp3d-like (3 of 8 episodes)"
+    )
     assert incomplete_note(exp.spec, [short]) == f"incomplete: {cell.id} (3 of 8 episodes)"
     files = write_report(exp.spec, chosen, tmp_path / "out", RunInfo.here("local", 1, 8, 27, 1.0))
     assert files["plots/bars.png"].stat().st_size > 1000

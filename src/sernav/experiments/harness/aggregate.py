@@ -64,6 +64,34 @@ def combo_label(spec: ExperimentSpec, cell: Cell, axes: Sequence[str]) -> str:
     return " / ".join(value_label(spec, a, cell.axes[a]) for a in axes)
 
 
+def incomplete_note(spec: ExperimentSpec, chosen: Sequence[CellSummary]) -> str | None:
+    """One line naming the cells of ``chosen`` that hold fewer episodes than asked for, e.g.
+    ``incomplete: w/o Similar Inhibition (530 of 1000 episodes)``; None when all are whole.
+    Cells are named by the axes that tell the chosen cells apart (``axis=value`` where the
+    spec gives that axis no labels), or by id. Plots print it as a footnote and ``sernav
+    experiment`` under its table: a partial cell's figures look whole."""
+    short = [s for s in chosen if s.n < s.wanted]
+    if not short:
+        return None
+    varying = [
+        a for a in chosen[0].cell.axes if len({format_value(s.cell.axes[a]) for s in chosen}) > 1
+    ]
+
+    def name(cell: Cell) -> str:
+        if not varying:
+            return cell.id
+        return " / ".join(
+            value_label(spec, a, cell.axes[a])
+            if a in spec.labels
+            else f"{a}={format_value(cell.axes[a])}"
+            for a in varying
+        )
+
+    return "incomplete: " + "; ".join(
+        f"{name(s.cell)} ({s.n} of {s.wanted} episodes)" for s in short
+    )
+
+
 def matches(cell: Cell, where: Mapping[Axis, Scalar]) -> bool:
     return all(same_value(cell.axes[a], v) for a, v in where.items())
 

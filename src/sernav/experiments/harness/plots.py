@@ -17,11 +17,11 @@ from sernav.experiments.harness.aggregate import (
     CellSummary,
     Pooled,
     combo_label,
+    incomplete_note,
     matches,
     pool,
     value_label,
 )
-from sernav.experiments.harness.axes import format_value
 from sernav.experiments.harness.metrics import METRICS
 from sernav.experiments.harness.spec import ExperimentSpec, PlotSpec
 
@@ -75,24 +75,6 @@ def write_plots(
         fig.savefig(path, dpi=120, bbox_inches="tight")
         out[plot.name] = path
     return out
-
-
-def incomplete_note(spec: ExperimentSpec, chosen: Sequence[CellSummary]) -> str | None:
-    """The footnote of a plot that draws cells holding fewer episodes than asked for, e.g.
-    ``incomplete: w/o Similar Inhibition (530 of 1000 episodes)``; None when all are whole.
-    Cells are named by the axes that tell the plotted cells apart."""
-    short = [s for s in chosen if s.n < s.wanted]
-    if not short:
-        return None
-    varying = [
-        a for a in chosen[0].cell.axes if len({format_value(s.cell.axes[a]) for s in chosen}) > 1
-    ]
-    names = [
-        f"{combo_label(spec, s.cell, varying) if varying else s.cell.id} "
-        f"({s.n} of {s.wanted} episodes)"
-        for s in short
-    ]
-    return "incomplete: " + "; ".join(names)
 
 
 def _draw(spec: ExperimentSpec, plot: PlotSpec, chosen: Sequence[CellSummary]) -> Figure | None:
