@@ -161,6 +161,7 @@ def test_a_plot_of_incomplete_cells_says_which_and_how_far(tmp_path: Path) -> No
     assert incomplete_note(exp.spec, whole) is None
     cell = whole[1].cell
     short = summarize_cell(cell, [record(cell, i, True, 0.4, 50) for i in range(3)], 8)
+    assert all(s.complete for s in whole) and short.ran and not short.complete
     chosen = [whole[0], short, *whole[2:]]
     # agent has labels in the spec, dataset has none
     assert incomplete_note(exp.spec, chosen) == (

@@ -34,6 +34,11 @@ class CellSummary:
     def ran(self) -> bool:
         return self.n > 0
 
+    @property
+    def complete(self) -> bool:
+        """Every episode asked for is on record (a partial cell's figures look whole)."""
+        return self.n >= self.wanted
+
 
 def summarize_cell(cell: Cell, records: Sequence[EpisodeRecord], wanted: int) -> CellSummary:
     """Means with 95% intervals over the cell's episodes (a bootstrap that resamples houses,
@@ -70,7 +75,7 @@ def incomplete_note(spec: ExperimentSpec, chosen: Sequence[CellSummary]) -> str 
     Cells are named by the axes that tell the chosen cells apart (``axis=value`` where the
     spec gives that axis no labels), or by id. Plots print it as a footnote and ``sernav
     experiment`` under its table: a partial cell's figures look whole."""
-    short = [s for s in chosen if s.n < s.wanted]
+    short = [s for s in chosen if not s.complete]
     if not short:
         return None
     varying = [

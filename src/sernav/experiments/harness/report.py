@@ -110,7 +110,7 @@ def markdown_report(
 ) -> str:
     ran = [s for s in summaries if s.ran]
     episodes = sum(s.n for s in ran)
-    short = sum(1 for s in ran if s.n < s.wanted)
+    short = sum(1 for s in ran if not s.complete)
     lines = [f"# {spec.title}", ""]
     if spec.description:
         lines += [spec.description.strip(), ""]
@@ -190,7 +190,7 @@ def summary_csv(spec: ExperimentSpec, summaries: Sequence[CellSummary]) -> str:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(header)
     for s in summaries:
-        status = "not run" if s.cell.unavailable else ("done" if s.n >= s.wanted else "partial")
+        status = "not run" if s.cell.unavailable else ("done" if s.complete else "partial")
         row: list[Any] = [s.cell.id, cell_label(spec, s), status]
         row += [s.cell.axes[a] for a in AXES]
         row += [s.n, s.wanted, s.errors]

@@ -86,7 +86,7 @@ def cells_table(spec: ExperimentSpec, summaries: Sequence[CellSummary]) -> list[
     for s in summaries:
         if s.cell.unavailable is not None:
             status = f"not run: {s.cell.unavailable}"
-        elif s.n < s.wanted:
+        elif not s.complete:
             status = f"incomplete ({s.wanted - s.n} to go)"
         else:
             status = "done"
