@@ -10,16 +10,16 @@ import typer
 from rich.markup import escape
 
 from sernav.cli.choices import DATASET_HELP, NOISE_HELP, PICK_HELP, RELATIONS_HELP, SPLIT_HELP
+from sernav.cli.interrupt import command_outcome
 from sernav.cli.options import (
     ContextStrengthOption,
     DatasetSeedOption,
     SeedOption,
     console,
     context_strength_value,
-    fail,
 )
 from sernav.cli.progress import EpisodeProgress
-from sernav.errors import ConfigError, SernavError
+from sernav.errors import ConfigError
 from sernav.experiments.activation_audit import run_audit, write_audit
 from sernav.experiments.config import EvalConfig, load_eval_config
 from sernav.experiments.kappa import measure_kappa, write_kappa_report
@@ -53,7 +53,7 @@ def activation_audit_command(
     shuffled-activation pick) and the paired excess over each, for all changed decisions
     and split by whether most of the pick's activation came from context within R of a
     goal (docs/experiments.md)."""
-    try:
+    with command_outcome("interrupted"):
         if pick not in ("first", "spread"):
             raise ConfigError(f"--pick must be 'first' or 'spread', got {pick!r}")
         if episodes < 1:
@@ -109,11 +109,6 @@ def activation_audit_command(
                     highlight=False,
                 )
         console.print(f"wrote {escape(str(json_path))}", highlight=False)
-    except SernavError as exc:
-        fail(exc)
-    except KeyboardInterrupt:
-        console.print("interrupted", highlight=False)
-        raise typer.Exit(code=130) from None
 
 
 def kappa_precision_command(
@@ -139,7 +134,7 @@ def kappa_precision_command(
     build, and prints the precision (share of true targets, ground truth) of the clusters
     whose h^c reaches theta = 0.45 for kappa = 0.50, 0.55, ..., 3.00, and the smallest kappa
     with precision >= 0.9. SER-Nav is never run."""
-    try:
+    with command_outcome("interrupted"):
         if episodes is not None and episodes < 1:
             raise ConfigError(f"--episodes must be at least 1, got {episodes}")
         base = load_eval_config(config) if config is not None else EvalConfig()
@@ -176,8 +171,3 @@ def kappa_precision_command(
                 highlight=False,
             )
         console.print(f"wrote {escape(str(json_path))}", highlight=False)
-    except SernavError as exc:
-        fail(exc)
-    except KeyboardInterrupt:
-        console.print("interrupted", highlight=False)
-        raise typer.Exit(code=130) from None

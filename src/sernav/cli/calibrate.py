@@ -9,6 +9,7 @@ import typer
 from rich.markup import escape
 
 from sernav.cli.choices import DATASET_HELP, NOISE_HELP, PICK_HELP, SPLIT_HELP
+from sernav.cli.interrupt import command_outcome
 from sernav.cli.options import (
     BenchmarkVersionOption,
     ContextStrengthOption,
@@ -16,11 +17,10 @@ from sernav.cli.options import (
     SeedOption,
     console,
     context_strength_value,
-    fail,
 )
 from sernav.cli.progress import EpisodeProgress
 from sernav.config import benchmark_version as checked_version
-from sernav.errors import ConfigError, SernavError
+from sernav.errors import ConfigError
 from sernav.experiments.calibrate import CalibrationRequest, calibrate, key_lines, write_json
 from sernav.experiments.calibrate import plot as draw
 from sernav.experiments.config import load_eval_config
@@ -72,7 +72,10 @@ def calibrate_command(
     is in band when its point estimate is. Only these two agents are ever run
     (docs/perception.md).
     """
-    try:
+    with command_outcome(
+        "interrupted: rerun the same command to resume",
+        saved="every episode finished before is saved",
+    ):
         if pick not in ("first", "spread"):
             raise ConfigError(f"--pick must be 'first' or 'spread', got {pick!r}")
         if workers < 1:
@@ -122,8 +125,3 @@ def calibrate_command(
         for line in key_lines(result):
             console.print(line, highlight=False)
         console.print(f"wrote {escape(str(json_path))}", highlight=False)
-    except SernavError as exc:
-        fail(exc)
-    except KeyboardInterrupt:
-        console.print("interrupted: rerun the same command to resume", highlight=False)
-        raise typer.Exit(code=130) from None

@@ -9,14 +9,18 @@ naming the file and the error, and how to resume once it is fixed.
 
 from __future__ import annotations
 
+import contextlib
 import signal
+from collections.abc import Iterator
 from types import FrameType, TracebackType
 from typing import NoReturn
 
 import typer
 from rich.markup import escape
 
-from sernav.cli.options import console
+from sernav.cli.options import console, fail
+from sernav.errors import SernavError
+from sernav.experiments.store import ResultsWriteError
 
 #: Exit status after SIGTERM (128 + 15), as a shell reports a process ended by it.
 EXIT_TERMINATED = 143
@@ -63,3 +67,28 @@ def write_failed(message: str, saved: str) -> NoReturn:
         highlight=False,
     )
     raise typer.Exit(code=1)
+
+
+@contextlib.contextmanager
+def command_outcome(interrupted: str, saved: str | None = None) -> Iterator[None]:
+    """The one ending of a command's body, so that every command ends alike.
+
+    A :class:`~sernav.errors.SernavError` is one ``error:`` line and exit status 2; Ctrl-C
+    or SIGTERM prints ``interrupted`` (the line the command gives, e.g. how to resume) and
+    exits 130 or 143, after the body's own clean-up (a run's worker pool is shut down on
+    the way out). With ``saved`` (what a results store keeps), a record that cannot be
+    written ends as :func:`write_failed` does, with status 1.
+    """
+    stop = StopSignals()
+    try:
+        with stop:
+            yield
+    except ResultsWriteError as exc:
+        if saved is None:
+            fail(exc)
+        write_failed(str(exc), saved)
+    except SernavError as exc:
+        fail(exc)
+    except KeyboardInterrupt:
+        console.print(escape(interrupted), highlight=False)
+        raise typer.Exit(code=stop.exit_code) from None
