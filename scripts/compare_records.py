@@ -10,7 +10,8 @@ then compare:
 
 ``capture`` runs ``sernav eval`` once per agent configuration and noise (``--workers 2``, no
 pictures) into ``OUT/<noise>/<agent>-<variant>/`` (``--noise`` picks the noises,
-``--episodes N`` N spread episodes); ``compare`` reads every ``episodes.jsonl`` and
+``--episodes N`` N spread episodes, ``--config AGENT-VARIANT`` only those configurations);
+``compare`` reads every ``episodes.jsonl`` of the configurations BEFORE holds and
 exits non-zero, naming the first differing field, unless every record matches exactly
 outside the timing fields (``seconds``, ``decision_ms``).
 """
@@ -36,9 +37,20 @@ NOISES = ("gdino", "yolo+gdino")
 TIMING_FIELDS = ("seconds", "decision_ms")
 
 
-def capture(out: Path, sernav: str, workers: int, episodes: int | None, noises: list[str]) -> None:
+def config_name(agent: str, variant: str) -> str:
+    return f"{agent}-{variant}"
+
+
+def capture(
+    out: Path,
+    sernav: str,
+    workers: int,
+    episodes: int | None,
+    noises: list[str],
+    configs: tuple[tuple[str, str], ...] = CONFIGS,
+) -> None:
     for noise in noises:
-        for agent, variant in CONFIGS:
+        for agent, variant in configs:
             cmd = [sernav, "eval", "--agent", agent, "--split", "val-mini", "--noise", noise]
             if agent == "sernav":
                 cmd += ["--variant", variant]
@@ -49,7 +61,7 @@ def capture(out: Path, sernav: str, workers: int, episodes: int | None, noises: 
                 str(workers),
                 "--no-save-viz",
                 "--out",
-                str(out / noise / f"{agent}-{variant}"),
+                str(out / noise / config_name(agent, variant)),
             ]
             print(" ".join(cmd), flush=True)
             subprocess.run(cmd, check=True)
@@ -70,7 +82,20 @@ def load(folder: Path, ignore: tuple[str, ...] = ()) -> dict[str, dict[str, Any]
 def compare(before: Path, after: Path, subset: bool = False, ignore: tuple[str, ...] = ()) -> int:
     problems = 0
     total = 0
-    names = [f"{n}/{a}-{v}" for n in NOISES for a, v in CONFIGS if (before / n).is_dir()]
+    names = [
+        f"{n}/{config_name(a, v)}"
+        for n in NOISES
+        for a, v in CONFIGS
+        if (before / n / config_name(a, v)).is_dir()
+    ]
+    left_out = [
+        f"{n}/{config_name(a, v)}"
+        for n in NOISES
+        for a, v in CONFIGS
+        if (before / n).is_dir() and not (before / n / config_name(a, v)).is_dir()
+    ]
+    if left_out:
+        print(f"not captured in {before} (not compared): {', '.join(left_out)}")
     for name in names:
         missing = [d for d in (before, after) if not (d / name / "episodes.jsonl").is_file()]
         if missing:
@@ -106,6 +131,13 @@ def main() -> int:
     cap.add_argument("--workers", type=int, default=2)
     cap.add_argument("--episodes", type=int, default=None)
     cap.add_argument("--noise", action="append", choices=NOISES, default=None)
+    cap.add_argument(
+        "--config",
+        action="append",
+        choices=[config_name(a, v) for a, v in CONFIGS],
+        default=None,
+        help="only this agent configuration (repeatable; default: every one)",
+    )
     cmp = sub.add_parser("compare", help="compare two captures")
     cmp.add_argument("before", type=Path)
     cmp.add_argument("after", type=Path)
@@ -123,7 +155,11 @@ def main() -> int:
     )
     args = parser.parse_args()
     if args.command == "capture":
-        capture(args.out, args.sernav, args.workers, args.episodes, args.noise or list(NOISES))
+        chosen = tuple(
+            (a, v) for a, v in CONFIGS if args.config is None or config_name(a, v) in args.config
+        )
+        noises = args.noise or list(NOISES)
+        capture(args.out, args.sernav, args.workers, args.episodes, noises, chosen)
         return 0
     return compare(args.before, args.after, args.subset, tuple(args.ignore))
 

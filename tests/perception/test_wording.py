@@ -3,9 +3,11 @@ object (canonical name > synonym > unrelated word), and category names keep thei
 
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 import pytest
-from tests.perception.perception_scenes import Rect, make_view
+from tests.perception.perception_scenes import Rect, grid_of, make_view
 
 from sernav.errors import ConfigError
 from sernav.perception import GroundTruthFeed, load_noise_profile
@@ -78,6 +80,73 @@ def test_a_phrase_beside_category_names_leaves_their_detections_unchanged():
         # hallucinated boxes draw their labels from everything queried; real boxes do not
         real = [(d.label, d.confidence, d.box) for d in only if d.label == "chair"]
         assert real == [(d.label, d.confidence, d.box) for d in kept if d.label == "chair"]
+
+
+def _lookalike_rate(category: str, label: str, houses: int = 30, steps: int = 3) -> float:
+    """Share of (instance, step) pairs in which an instance of ``category`` is reported under
+    ``label`` (20 instances at 3.5 m, where look-alike confusions are at full strength)."""
+    det = SimulatedDetector(load_noise_profile("gdino", 1.0), GroundTruthFeed(), 7)
+    view = make_view(grid_of(category, 3.5, count=20))
+    hits = 0
+    for house in range(houses):
+        for step in range(steps):
+            view.publish(det.feed, f"house{house}:0", step)
+            found = det.detect_with_truth(view.rgb, view.depth, [label])
+            hits += len({t.truth.instance_id for t in found if t.truth.true_category == category})
+    return hits / (houses * steps * 20)
+
+
+@pytest.mark.parametrize("category", ["armchair", "bench"])
+def test_a_phrase_naming_sofa_inherits_sofas_lookalikes(category):
+    # gdino's table reports armchairs (0.25) and benches (0.10) as "sofa"; neither name is
+    # close to "couch" or "settee" (below `related.floor` or barely above it), so what they
+    # answer comes from the image's confusion row the phrase inherits from sofa
+    sofa = _lookalike_rate(category, "sofa")
+    assert sofa > 0.05
+    for phrase in ("couch", "settee"):
+        assert grounder().ground(phrase).named == "sofa"
+        rate = _lookalike_rate(category, phrase)
+        # the same per-instance confusability and pick probability, other uniforms: about
+        # the canonical rate (600 instance-house pairs), not the name-only rate (0 or ~0.01)
+        assert abs(rate - sofa) < 0.35 * sofa, (phrase, rate, sofa)
+
+
+def test_an_unrelated_phrase_or_one_naming_another_category_gets_no_sofa_lookalikes():
+    assert grounder().ground("fridge").named == "refrigerator"
+    for phrase in ("spoon", "fridge"):
+        assert _lookalike_rate("armchair", phrase, houses=10) == 0.0
+
+
+def _canonical_digest(noise: str) -> str:
+    det = SimulatedDetector(load_noise_profile(noise, 1.0), GroundTruthFeed(), 11)
+    rects = [
+        *grid_of("armchair", 3.5, count=8),
+        Rect("sofa", 20, 300, 300, 420, 2.0),
+        Rect("bench", 320, 300, 460, 400, 3.0),
+        Rect("chair", 480, 300, 620, 440, 1.5),
+    ]
+    view = make_view(rects)
+    digest = hashlib.sha256()
+    for house in range(6):
+        for step in range(5):
+            view.publish(det.feed, f"house{house}:0", step)
+            for labels in (["sofa"], ["chair", "sofa", "bed", "armchair"]):
+                for t in det.detect_with_truth(view.rgb, view.depth, labels):
+                    d = t.detection
+                    box = [round(v, 3) for v in d.box]
+                    line = f"{d.label}|{d.confidence:.6f}|{box}|{t.truth.kind}|"
+                    line += f"{t.truth.instance_id}|{int(d.mask.sum())};"
+                    digest.update(line.encode())
+    return digest.hexdigest()[:16]
+
+
+@pytest.mark.parametrize(
+    ("noise", "digest"), [("gdino", "f9470592bb6cf266"), ("yolo+gdino", "eb0de0e3b7236e50")]
+)
+def test_category_name_detections_are_those_before_phrases_inherited_lookalikes(noise, digest):
+    # pinned with the code before phrase goals inherited the confusion rows (fd7450c): the
+    # category path (labels, confidences, boxes, masks, truths) is unchanged
+    assert _canonical_digest(noise) == digest
 
 
 def test_itm_lift_of_a_synonym_is_between_the_name_and_an_unrelated_word():

@@ -251,6 +251,12 @@ class SimulatedDetector:
             for true, row in ((t, profile.confusion.means(t)) for t in profile.confusion.table)
             if row
         }
+        #: label -> {true category: index of the label in its row}: the categories the
+        #: profile reports as that label (a phrase naming the label inherits them).
+        self._confused_as: dict[str, dict[str, int]] = {}
+        for true, row in self._rows.items():
+            for k, look_alike in enumerate(row.look_alikes):
+                self._confused_as.setdefault(look_alike, {})[true] = k
         self._params: dict[str, _LabelParams] = {}
         self._house: str | None = None
         self._confusability: dict[int, NDArray[np.float64]] = {}
@@ -385,8 +391,18 @@ class SimulatedDetector:
         reported: list[TracedDetection],
     ) -> list[TracedDetection]:
         """Instances answering a phrase: those of the category it names, seen through its
-        wording factor, and those of related categories as look-alikes. An instance one
-        label already reported is not reported again (one label per box)."""
+        wording factor, and look-alikes. A look-alike is an instance of a category the
+        profile's confusion table reports as the named category (its visual confusability
+        ``c_l`` of the instance, as on the category path: the look-alike is in the image,
+        not in the word) or of a category whose name is close to the phrase (``related``).
+        The two confusions are combined by their maximum, per instance and view: ``p =
+        max(P(the category path labels it as the named category), min(1, s c_related))``;
+        the confidence lift takes ``max(c_l, c_related)``. Maximum, not a union of
+        independent causes: a name close to the phrase (armchair to "couch") mostly measures
+        the same visual kinship the table holds, so a union would count it twice; the
+        maximum leaves a synonym with no related names exactly the named category's
+        confusions. An instance one label already
+        reported is not reported again (one label per box)."""
         lookup, counts = analysis.lookup, analysis.counts
         min_pixels = self.profile.visibility.min_pixels
         taken = {t.truth.instance_id for t in reported}
@@ -399,6 +415,10 @@ class SimulatedDetector:
             grounding = self._grounder().ground(phrase)
             wanted = {grounding.named} if grounding.named is not None else set()
             wanted.update(grounding.related)
+            inherited = (
+                self._confused_as.get(grounding.named, {}) if grounding.named is not None else {}
+            )
+            wanted.update(inherited)
             if not wanted:
                 continue
             codes = np.array([c in wanted for c in lookup.categories] + [False], dtype=np.bool_)
@@ -432,8 +452,15 @@ class SimulatedDetector:
                     dist = params.correct
                 else:
                     kind = "confused"
-                    c = grounding.related[category]
-                    if s <= 0.0 or u_confusion[i] >= min(1.0, s * c):
+                    c = grounding.related.get(category, 0.0)
+                    p_confused = min(1.0, s * c)
+                    index = inherited.get(category)
+                    if index is not None:
+                        image = self._picked_as(iid, category, index, geom.distance_m)
+                        p_confused = max(p_confused, image)
+                        row = self._rows[category]
+                        c = max(c, float(self._confusability_of(iid, row)[index]))
+                    if s <= 0.0 or u_confusion[i] >= p_confused:
                         continue
                     lo, hi = params.confused.mean_at(far), params.correct.mean
                     mean = lo + params.lift * c * max(0.0, hi - lo)
@@ -509,20 +536,32 @@ class SimulatedDetector:
         """The view's label of an instance, its kind, and the confusability behind it."""
         row = self._rows.get(category)
         if row is not None and self._noise > 0.0:
-            cfg = self.profile.confusion
-            g = cfg.close_factor + (1.0 - cfg.close_factor) * ramp(
-                distance_m, cfg.near_m, cfg.far_m
-            )
             c = self._confusability_of(instance_id, row)
-            cumulative = np.cumsum(c * (self._noise * g))
-            if cumulative[-1] > 1.0:  # a large noise scale saturates: always confused
-                cumulative = cumulative / cumulative[-1]
+            cumulative = self._pick_bounds(c, distance_m)
             k = int(np.searchsorted(cumulative, u, side="right"))
             if k < len(row.look_alikes) and row.look_alikes[k] in label_set:
                 return row.look_alikes[k], "confused", float(c[k])
         if category in label_set:
             return category, "correct", 0.0
         return None, "correct", 0.0
+
+    def _pick_bounds(self, c: NDArray[np.float64], distance_m: float) -> NDArray[np.float64]:
+        """Upper bounds of the look-alikes' intervals of the pick's uniform at ``distance_m``:
+        look-alike ``k`` is picked with probability ``noise_scale * c_k * g(d)``, ``g``
+        rising from ``close_factor`` at the confusion's ``near_m`` to 1 at its ``far_m``."""
+        cfg = self.profile.confusion
+        g = cfg.close_factor + (1.0 - cfg.close_factor) * ramp(distance_m, cfg.near_m, cfg.far_m)
+        cumulative = np.cumsum(c * (self._noise * g))
+        if cumulative[-1] > 1.0:  # a large noise scale saturates: always confused
+            cumulative = cumulative / cumulative[-1]
+        return cumulative
+
+    def _picked_as(self, instance_id: int, category: str, index: int, distance_m: float) -> float:
+        """The probability that the category path labels this instance with look-alike
+        ``index`` of its row at ``distance_m`` (the width of that look-alike's interval)."""
+        row = self._rows[category]
+        bounds = self._pick_bounds(self._confusability_of(instance_id, row), distance_m)
+        return float(bounds[index] - (bounds[index - 1] if index > 0 else 0.0))
 
     def _confusability_of(self, instance_id: int, row: _ConfusionRow) -> NDArray[np.float64]:
         """``c_l`` per look-alike of the instance's row, drawn once per (seed, house)."""

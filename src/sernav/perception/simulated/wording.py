@@ -15,8 +15,12 @@ cosines (:mod:`sernav.perception.phrases`) and the hand-written names
 The named category's instances are detected with probability ``1 - (1 - recall_at_floor) t``
 times the canonical name's and a confidence mean ``confidence_drop_at_floor * t`` lower; the
 image-text lift of the named category in view is ``1 - (1 - target_ratio_at_floor) t`` of
-the canonical one. The parameters are ``sernav/data/wording.yaml``; their anchors are in
-``docs/perception.md``.
+the canonical one. The named category's look-alikes are the detector's business: a phrase
+that names a category inherits that category's row of the profile's confusion table (an
+armchair answers "couch" as often as it answers "sofa"), combined with the ``related``
+categories by their maximum (``SimulatedDetector._phrase_instances`` in
+:mod:`sernav.perception.simulated.detector`). The parameters are
+``sernav/data/wording.yaml``; their anchors are in ``docs/perception.md``.
 """
 
 from __future__ import annotations
