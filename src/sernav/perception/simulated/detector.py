@@ -401,8 +401,8 @@ class SimulatedDetector:
         independent causes: a name close to the phrase (armchair to "couch") mostly measures
         the same visual kinship the table holds, so a union would count it twice; the
         maximum leaves a synonym with no related names exactly the named category's
-        confusions. An instance one label already
-        reported is not reported again (one label per box)."""
+        confusions. An instance one label already reported is not reported again (one label
+        per box)."""
         lookup, counts = analysis.lookup, analysis.counts
         min_pixels = self.profile.visibility.min_pixels
         taken = {t.truth.instance_id for t in reported}
