@@ -54,3 +54,20 @@ def test_summaries_carry_the_versions():
     versions = {"noise_profile": 2, "dataset": 2}
     assert summarize([_record()], versions)["versions"] == versions
     assert "versions" not in summarize([])
+
+
+def test_phrase_goals_carry_the_wording_version() -> None:
+    """A run that asks by phrase depends on sernav/data/wording.yaml: its version is part of
+    the identity (a store never mixes cells of two wordings); a category-id run's identity
+    does not name it, so it stays as before."""
+    wording = yaml.safe_load(package_data_path("wording.yaml").read_text())["version"]
+    by_phrase = EvalConfig(goal="couch", perception=PerceptionConfig(noise="gdino"))
+    assert by_phrase.versions()["wording"] == wording
+    ovon = EvalConfig(dataset="ovon-like", split="val-seen")
+    assert ovon.run_identity()["versions"] == ovon.versions()
+    assert ovon.versions()["wording"] == wording
+    assert "wording" not in EvalConfig().versions()
+    assert "wording" not in EvalConfig(dataset="mp3d-like").versions()
+    identity = portable_identity(ovon)
+    older = {**identity, "versions": {**ovon.versions(), "wording": wording - 1}}
+    assert cell_id_for(ovon, identity) != cell_id_for(ovon, older)

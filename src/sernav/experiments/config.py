@@ -92,12 +92,24 @@ class EvalConfig(StrictModel):
         the run identity and of every ``summary.json``, so results of two versions are
         never mixed."""
         noise = None if self.perception.models is not None else self.perception.noise
-        return {
+        versions: dict[str, int | None] = {
             "noise_profile": (
                 None if noise is None else noise_profile_version(noise, self.benchmark_version)
             ),
             "dataset": dataset_version(self.dataset, self.benchmark_version),
         }
+        if noise is not None and self.asks_by_phrase():
+            # The simulated perception's answer to a phrase (sernav/data/wording.yaml):
+            # only runs whose goals are phrases carry it, so no other identity changes.
+            versions["wording"] = wording_version()
+        return versions
+
+    def asks_by_phrase(self) -> bool:
+        """Whether the goals are phrases (``--goal``, or an open-vocabulary dataset such as
+        ovon-like), so that the word-dependent perception takes part."""
+        from sernav.sim.ovon import is_ovon_dataset
+
+        return self.goal is not None or is_ovon_dataset(self.dataset)
 
 
 @functools.lru_cache(maxsize=64)
@@ -112,6 +124,13 @@ def noise_profile_version(
         return load_noise_profile(name_or_path, 1.0, benchmark_version=benchmark_version).version
     except SernavError:
         return None
+
+
+def wording_version() -> int:
+    """``version`` of the packaged word-dependence of the simulated perception."""
+    from sernav.perception.simulated.wording import load_wording
+
+    return load_wording().version
 
 
 @functools.lru_cache(maxsize=64)
