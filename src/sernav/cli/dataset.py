@@ -169,6 +169,7 @@ def dataset_context_stats(
         typer.Option(help="Measure N episodes spread over the houses (default: all)."),
     ] = None,
     dataset_seed: DatasetSeedOption = None,
+    benchmark_version: BenchmarkVersionOption = None,
 ) -> None:
     """How much each context-strength level's world tells about the goal (ground truth):
     the lift of context near goals and the share of episodes where informative context is
@@ -179,15 +180,21 @@ def dataset_context_stats(
         values = [context_strength_value(text) for text in levels.split(",") if text.strip()]
         if not values:
             raise ConfigError("--levels: name at least one context strength")
+        version = checked_version(benchmark_version)
         for value in values:
             assert value is not None
             data = resolve_dataset(
-                dataset, split, seed=dataset_seed, check=True, context_strength=value
+                dataset,
+                split,
+                seed=dataset_seed,
+                check=True,
+                context_strength=value,
+                benchmark_version=version,
             )
             rel = load_relations(relations, data.vocabulary)
             chosen = pick_episodes([e.scene_id for e in data.episodes], episodes, "spread")
             rows = episode_contexts(data, rel, indices=chosen)
-            title = f"{dataset} {split} context {context_level_name(value)} ({value:g})"
+            title = f"{dataset} {split} v{version} context {context_level_name(value)} ({value:g})"
             print(format_context_summary(title, summarize_context(rows)))
     except SernavError as exc:
         fail(exc)
