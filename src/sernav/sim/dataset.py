@@ -324,6 +324,7 @@ def _split_houses(
                 _seed_for(cfg, split, i, 0),
                 f"{split}_{i:04d}",
                 catalog,
+                goal_categories=frozenset(catalog.vocabulary(cfg.vocabulary)),
             ),
         )
         for i in range(split_cfg.num_houses)

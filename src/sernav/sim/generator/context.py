@@ -45,7 +45,7 @@ CONTEXT_LEVELS: Final[dict[str, float]] = {"none": 0.0, "default": 1.0, "positiv
 DEFAULT_CONTEXT_STRENGTH: Final = CONTEXT_LEVELS["default"]
 #: Names what the other levels make of a house; bumped whenever the same (config, seed) at
 #: a level other than the default gives other houses (part of their dataset cache key).
-CONTEXT_GENERATOR: Final = "sernav-context-v1"
+CONTEXT_GENERATOR: Final = "sernav-context-v2"
 #: Largest strength accepted: far above it every table number is 0 or 1 already.
 MAX_CONTEXT_STRENGTH: Final = 10.0
 

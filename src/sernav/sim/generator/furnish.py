@@ -65,6 +65,8 @@ _CEILING_MARGIN = 0.05
 _ABOVE_GAP = 0.08
 #: Raster checks per placement before giving up on the remaining candidates.
 _RASTER_CHECKS = 4
+#: Orders a category's floor sites ``(N, 3)`` in a room: the indices to try them in.
+SiteOrder = Callable[["RoomFurnisher", str], Callable[[FloatArray], NDArray[np.int64]]]
 
 
 @dataclass
@@ -142,6 +144,10 @@ class RoomFurnisher:
         self._groups = 0
         #: (support index, category) pairs a group already drew for stacking.
         self._stack_drawn: set[tuple[int, str]] = set()
+        #: Above the default context strength only (:mod:`sernav.sim.generator.companions`):
+        #: given the room and a category, the order to try that category's floor sites in
+        #: (indices into the candidates). None: as drawn (the default world).
+        self.site_order: SiteOrder | None = None
 
     # ------------------------------------------------------------------ state views
 
@@ -274,26 +280,38 @@ class RoomFurnisher:
         w, h, d = size if size is not None else self._size(spec, "floor")
         n = self.cfg.placement_candidates
         anchor = spec.anchor
+        by_door = self._site_order(category)
         if anchor == "corner":
             cands, edges = self.sites.corners(w, d)
-            got = self.try_floor(category, (w, h, d), cands, group, "front", edges)
+            order = by_door(cands)
+            got = self.try_floor(category, (w, h, d), cands[order], group, "front", edges[order])
             if got is not None:
                 return got
             anchor = "wall"
         if anchor == "wall":
             cands, edges = self.sites.wall(w, d, n)
-            return self.try_floor(category, (w, h, d), cands, group, "front", edges)
+            order = by_door(cands)
+            return self.try_floor(category, (w, h, d), cands[order], group, "front", edges[order])
         if anchor == "middle":
-            return self.try_floor(category, (w, h, d), self.sites.middle(n), group, "around")
+            cands = self.sites.middle(n)
+            return self.try_floor(category, (w, h, d), cands[by_door(cands)], group, "around")
         wc, we = self.sites.wall(w, d, n // 2)
         mc = self.sites.middle(n - len(wc))
         cands = np.concatenate([wc, mc])
         edges = np.concatenate([we, np.full(len(mc), -1, dtype=np.int64)])
         modes = ["front"] * len(wc) + ["around"] * len(mc)
         order = self.rng.permutation(len(cands))
+        order = order[by_door(cands[order])]
         return self.try_floor(
             category, (w, h, d), cands[order], group, [modes[i] for i in order], edges[order]
         )
+
+    def _site_order(self, category: str) -> Callable[[FloatArray], NDArray[np.int64]]:
+        """The order to try floor sites of ``category`` in: as drawn unless ``site_order``
+        says otherwise (above the default context strength only)."""
+        if self.site_order is None:
+            return lambda c: np.arange(len(c))
+        return self.site_order(self, category)
 
     # ------------------------------------------------------------------ wall objects
 
@@ -925,18 +943,29 @@ def furnish_room(
     furnisher: RoomFurnisher, extra: Callable[[RoomFurnisher], None] | None = None
 ) -> list[Placed]:
     """Groups (by their room-type probability), then objects by priors: floor, windows,
-    wall, stacked on receptacles, clutter, then ``extra`` (the context-strength companions,
-    :mod:`sernav.sim.generator.context`; None: nothing); finally the reachability pruning."""
+    wall, stacked on receptacles, clutter, then ``extra`` (None: nothing); finally the
+    reachability pruning."""
     f = furnisher
+    furnish_groups(f)
+    furnish_rest(f)
+    if extra is not None:
+        extra(f)
+    f.prune_unreachable()
+    return f.placed
+
+
+def furnish_groups(f: RoomFurnisher) -> None:
+    """The first stage of :func:`furnish_room`: the room type's groups."""
     for name, prob in f.room.groups.items():
         if f.rng.random() < prob:
             f.place_group(f.catalog.group(name))
+
+
+def furnish_rest(f: RoomFurnisher) -> None:
+    """The second stage of :func:`furnish_room`: floor objects by priors, windows, wall
+    objects, objects stacked on receptacles, clutter."""
     f.place_free_floor()
     f.place_windows()
     f.place_free_wall()
     f.place_receptacle_objects()
     f.place_clutter()
-    if extra is not None:
-        extra(f)
-    f.prune_unreachable()
-    return f.placed

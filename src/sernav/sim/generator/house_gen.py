@@ -8,12 +8,23 @@ import numpy as np
 
 from sernav.sim.catalog import Catalog, load_catalog
 from sernav.sim.generator.assemble import to_scene_objects
-from sernav.sim.generator.companions import place_companions
+from sernav.sim.generator.companions import (
+    ContextSiteOrder,
+    place_companions,
+    place_threshold_companions,
+)
 from sernav.sim.generator.config import HouseGenConfig
 from sernav.sim.generator.context import DEFAULT_CONTEXT_STRENGTH, scaled_cooccurrence
 from sernav.sim.generator.doors import plan_doors, tree_cost
 from sernav.sim.generator.floorplan import FloorPlan, generate_floorplan
-from sernav.sim.generator.furnish import LeafRequest, Placed, RoomFurnisher, furnish_room
+from sernav.sim.generator.furnish import (
+    LeafRequest,
+    Placed,
+    RoomFurnisher,
+    furnish_groups,
+    furnish_rest,
+    furnish_room,
+)
 from sernav.sim.generator.program import make_program
 from sernav.sim.generator.reach import ensure_reachable
 from sernav.sim.generator.roomgeom import RoomGeometry
@@ -31,11 +42,16 @@ def generate_house(
     house_id: str,
     catalog: Catalog | None = None,
     cooccurrence: Cooccurrence | None = None,
+    goal_categories: frozenset[str] | None = None,
 ) -> House:
     """A furnished one-floor house, a pure function of ``(config, seed)`` (and the catalog
     and co-occurrence table, the packaged ones by default).
 
     Every room is reachable for the configured agent (see :func:`ensure_reachable`).
+
+    ``goal_categories`` are the categories whose instances get companions above the
+    default context strength (the dataset's vocabulary; None: every vocabulary of the
+    catalog); the default world never reads them.
 
     Each stage draws from its own child of ``numpy.random.SeedSequence(seed)``, so changing
     furniture settings leaves floorplans and doors unchanged.
@@ -56,7 +72,9 @@ def generate_house(
         Room(id=r, room_type=plan.room_types[r], polygon=plan.polygon(r))
         for r in range(plan.n_rooms)
     )
-    furnished = furnish_house(plan, rooms, doors, catalog, cooc, config, wall_height, rng_furniture)
+    furnished = furnish_house(
+        plan, rooms, doors, catalog, cooc, config, wall_height, rng_furniture, goal_categories
+    )
     objects = to_scene_objects(furnished, catalog, config.furniture.color_jitter, rng_color)
     house = House(
         id=house_id,
@@ -86,6 +104,7 @@ def furnish_house(
     config: HouseGenConfig,
     wall_height: float,
     rng: np.random.Generator,
+    goal_categories: frozenset[str] | None = None,
 ) -> list[tuple[int, list[Placed]]]:
     """Door leaves first (they belong to the structure), then each room's furniture."""
     fc = config.furniture
@@ -124,8 +143,25 @@ def furnish_house(
             door_side = next(ds for ds in f.geom.doors if ds.door.id == door.id)
             if f.place_leaf(LeafRequest(door_side, side)) is not None:
                 break
-    extra = None
-    if config.context_strength > DEFAULT_CONTEXT_STRENGTH:  # the default world adds nothing
-        goals = frozenset(c for v in catalog.vocabularies.values() for c in v)
-        extra = partial(place_companions, strength=config.context_strength, goal_categories=goals)
-    return [(f.geom.room_id, furnish_room(f, extra)) for f in furnishers]
+    strength = config.context_strength
+    if strength <= DEFAULT_CONTEXT_STRENGTH:  # the default world adds nothing
+        return [(f.geom.room_id, furnish_room(f)) for f in furnishers]
+    # Above the default: every room's groups first (the goals come with them), then the
+    # companions in each goal's room and beyond its near doors while there is floor left,
+    # then the rest of every room.
+    goals = (
+        goal_categories
+        if goal_categories is not None
+        else frozenset(c for v in catalog.vocabularies.values() for c in v)
+    )
+    order = ContextSiteOrder(strength, goals)
+    for f in furnishers:
+        f.site_order = order
+        furnish_groups(f)
+    for f in furnishers:
+        place_companions(f, strength, goals)
+    place_threshold_companions(furnishers, strength, goals)
+    for f in furnishers:
+        furnish_rest(f)
+        f.prune_unreachable()
+    return [(f.geom.room_id, f.placed) for f in furnishers]
