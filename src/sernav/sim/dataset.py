@@ -55,7 +55,7 @@ from sernav.sim.episodes import (
     write_json_gz,
 )
 from sernav.sim.generator import HouseGenConfig, generate_house
-from sernav.sim.generator.context import CONTEXT_GENERATOR, DEFAULT_CONTEXT_STRENGTH
+from sernav.sim.generator.context import DEFAULT_CONTEXT_STRENGTH, context_generator
 from sernav.sim.generator.house_gen import GENERATOR_NAME
 from sernav.sim.house import House, load_house, save_house
 from sernav.sim.manifest import check_manifest, write_manifest
@@ -342,7 +342,9 @@ def dataset_key(source: DatasetSource, split: str, catalog: Catalog | None = Non
     # Another context strength's houses also depend on the context generator's version
     # (the default world's key is as before).
     context = (
-        () if cfg.houses.context_strength == DEFAULT_CONTEXT_STRENGTH else (CONTEXT_GENERATOR,)
+        ()
+        if cfg.houses.context_strength == DEFAULT_CONTEXT_STRENGTH
+        else (context_generator(cfg.houses.context_strength),)
     )
     for part in (BUILDER_VERSION, GENERATOR_NAME, *context, cfg.config_hash(), *world, split):
         digest.update(part.encode())

@@ -43,9 +43,12 @@ from sernav.vocabulary.cooccurrence import Cooccurrence, NearRelation
 #: (``sernav dataset context-stats``; docs/datasets.md), never from agent results.
 CONTEXT_LEVELS: Final[dict[str, float]] = {"none": 0.0, "default": 1.0, "positive": 3.0}
 DEFAULT_CONTEXT_STRENGTH: Final = CONTEXT_LEVELS["default"]
-#: Names what the other levels make of a house; bumped whenever the same (config, seed) at
-#: a level other than the default gives other houses (part of their dataset cache key).
-CONTEXT_GENERATOR: Final = "sernav-context-v2"
+#: Names what the levels below the default make of a house; bumped whenever the same
+#: (config, seed) at such a level gives other houses (part of their dataset cache key).
+CONTEXT_GENERATOR: Final = "sernav-context-v1"
+#: The same for the levels above the default (companions, goals by the door; v2: issue 31's
+#: second part, context placed where it is seen before the goal).
+POSITIVE_CONTEXT_GENERATOR: Final = "sernav-context-v2"
 #: Largest strength accepted: far above it every table number is 0 or 1 already.
 MAX_CONTEXT_STRENGTH: Final = 10.0
 
@@ -81,6 +84,12 @@ def context_level_name(strength: float) -> str:
         if abs(value - strength) < 1e-12:
             return name
     return f"{strength:g}"
+
+
+def context_generator(strength: float) -> str:
+    """The generator name a house at ``strength`` carries in its table digest and cache key
+    (not used at the default level, which is today's world)."""
+    return POSITIVE_CONTEXT_GENERATOR if strength > DEFAULT_CONTEXT_STRENGTH else CONTEXT_GENERATOR
 
 
 def _scale(value: float, mean: float, strength: float) -> float:
@@ -120,7 +129,7 @@ def scaled_cooccurrence(table: Cooccurrence, strength: float) -> Cooccurrence:
         }
         for room in table.room_types
     }
-    tag = f"{table.digest}:{CONTEXT_GENERATOR}:context_strength={strength!r}"
+    tag = f"{table.digest}:{context_generator(strength)}:context_strength={strength!r}"
     digest = hashlib.sha256(tag.encode()).hexdigest()
     return replace(table, priors=priors, relations=relations, digest=digest[:16])
 
@@ -130,7 +139,9 @@ __all__ = [
     "CONTEXT_LEVELS",
     "DEFAULT_CONTEXT_STRENGTH",
     "MAX_CONTEXT_STRENGTH",
+    "POSITIVE_CONTEXT_GENERATOR",
     "ContextStrength",
+    "context_generator",
     "context_level_name",
     "parse_context_strength",
     "scaled_cooccurrence",
