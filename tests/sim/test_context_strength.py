@@ -3,6 +3,8 @@ that the default level is today's world, and the ground-truth context statistics
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 
 import numpy as np
@@ -10,6 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from sernav.cli import app
+from sernav.config import BenchmarkVersion
 from sernav.sim.catalog import load_catalog
 from sernav.sim.context_stats import EpisodeContext, shortest_path, summarize_context
 from sernav.sim.dataset import dataset_key, load_dataset_config, with_context_strength
@@ -19,10 +22,11 @@ from sernav.sim.generator.context import (
     context_level_name,
     scaled_cooccurrence,
 )
-from sernav.sim.house import House
+from sernav.sim.house import STRUCTURAL_CATEGORIES, House, house_to_dict
 from sernav.sim.navmesh import NavGrid
 from sernav.sim.scene import Scene
 from sernav.vocabulary.cooccurrence import load_cooccurrence
+from sernav.vocabulary.relations import RelationSet, load_relations
 
 
 def test_the_default_level_is_the_table_itself() -> None:
@@ -124,3 +128,85 @@ def test_the_shortest_path_walks_through_the_door(two_rooms: House) -> None:
     assert 6.0 <= length < 6.6  # a straight walk through the door at z = 3 (8-neighbour steps)
     crossing = path[np.argmin(np.abs(path[:, 0] - 8.0))]
     assert abs(crossing[1] - 3.0) < 0.45  # through the 0.9 m door
+
+
+def _digest(house: House) -> str:
+    text = json.dumps(house_to_dict(house), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+#: Houses of seeds 7 and 11 at the levels none and default, per benchmark version, as the
+#: generator made them before the levels above the default changed (main at fd7450c).
+PINNED = {
+    (2, 0.0): ["f8083e2fa74e3a86", "1757232179ad0299"],
+    (2, 1.0): ["c1a26c3503eacedb", "c4e36bc08f3ccfd8"],
+    (3, 0.0): ["bb2ecdcda45a7127", "fc3cb49d436089e4"],
+    (3, 1.0): ["2df19c11cf92d58f", "046307b38851a81b"],
+}
+
+
+@pytest.mark.parametrize(("version", "strength"), sorted(PINNED))
+def test_none_and_default_houses_are_byte_for_byte_as_before(
+    version: BenchmarkVersion, strength: float
+) -> None:
+    houses = load_dataset_config("hm3d-like", benchmark_version=version).config.houses
+    config = houses.model_copy(update={"context_strength": strength})
+    goals = frozenset(load_catalog().vocabulary("hm3d"))
+    got = [_digest(generate_house(config, seed, "h", goal_categories=goals)) for seed in (7, 11)]
+    assert got == PINNED[(version, strength)]
+    if strength == 1.0:  # the level-less config is the same world
+        assert [_digest(generate_house(houses, seed, "h")) for seed in (7, 11)] == got
+
+
+def _house_context(
+    house: House, relations: RelationSet, goals: frozenset[str]
+) -> tuple[float, int]:
+    """Over the targets: the lift of the relation set's context near a goal instance (R =
+    2.3 m) against every other object, and how many context instances stand within R of a
+    goal instance in another room than it (seen before it, through the door)."""
+    objs = [o for o in house.objects if o.category not in STRUCTURAL_CATEGORIES]
+    xy = np.array([[o.box.center[0], o.box.center[2]] for o in objs])
+    rooms = np.array([-1 if o.room_id is None else o.room_id for o in objs])
+    counts = np.zeros(4)
+    beyond = 0
+    for target in sorted(goals):
+        goal = np.array([o.category == target for o in objs])
+        if not goal.any():
+            continue
+        close = np.linalg.norm(xy[:, None] - xy[goal][None], axis=2) <= 2.3
+        near = close.any(axis=1)
+        ctx = np.array([o.category in relations.for_target(target).context for o in objs])
+        other = ~ctx & ~goal
+        counts += [ctx.sum(), (ctx & near).sum(), other.sum(), (other & near).sum()]
+        beyond += int((ctx & (close & (rooms[:, None] != rooms[goal][None])).any(axis=1)).sum())
+    return float((counts[1] / counts[0]) / (counts[3] / counts[2])), beyond
+
+
+def test_context_follows_the_goal_more_and_is_placed_beyond_its_door_above_the_default() -> None:
+    catalog = load_catalog()
+    goals = frozenset(catalog.vocabulary("hm3d"))
+    relations = load_relations("default", "hm3d")
+    houses = load_dataset_config("hm3d-like").config.houses
+    by_level = {}
+    for level in ("none", "default", "positive"):
+        config = houses.model_copy(update={"context_strength": CONTEXT_LEVELS[level]})
+        lifts, beyond = zip(
+            *(
+                _house_context(generate_house(config, s, "h", catalog, goal_categories=goals),
+                               relations, goals)
+                for s in range(4)
+            ),
+            strict=True,
+        )  # fmt: skip
+        by_level[level] = (float(np.mean(lifts)), sum(beyond))
+    assert by_level["none"][0] < 1.4 < by_level["default"][0] < by_level["positive"][0]
+    assert by_level["positive"][0] >= 3.0  # the positive control's lift, on these houses
+    assert by_level["positive"][1] >= 1.5 * by_level["default"][1]
+
+
+def test_context_stats_takes_the_benchmark_version() -> None:
+    result = CliRunner().invoke(
+        app, ["dataset", "context-stats", "hm3d-like", "--benchmark-version", "4"]
+    )
+    assert result.exit_code != 0
+    assert "--benchmark-version 4: no such benchmark version" in result.output
