@@ -1,26 +1,34 @@
 """Companions: the positive side of the context-strength axis (see
-:mod:`sernav.sim.generator.context`). The default world never calls this module.
+:mod:`sernav.sim.generator.context`). The default world (and every level below it) never
+calls this module.
 
-Above the default level (``s > 1``, ``e = s - 1``) three things make context both more
-frequent near goals and seen *before* them, as in a house where you see the bathroom sink
-through the door before the toilet behind it:
+Above the default level (``s > 1``, ``e = s - 1``) the world is arranged so that context is
+both more frequent near goals and seen *before* them, as in a house where the bathroom's
+sink or the bedroom's wardrobe shows through the door while the toilet or the bed is still
+behind the wall. The goal instances are those of the dataset's target categories.
 
-- **goals by the door**: a floor site for a goal category (a target of the catalog's
-  vocabularies) is tried nearest a door of its room first, with probability
-  ``min(1, e / DOOR_FIRST_FULL_AT)`` per placement (:meth:`RoomFurnisher._door_first`);
-- **companions in the room**: each goal instance gets about ``e *
-  COMPANIONS_PER_STRENGTH`` floor objects of the categories the (scaled) co-occurrence
-  table places most strongly with it, within ``COMPANION_RADIUS_M`` of it, nearest a door
-  of its room first (:func:`place_companions`);
-- **companions at the threshold**: for each door of the goal's room within
-  ``COMPANION_RADIUS_M`` of the goal, about ``e * THRESHOLD_PER_STRENGTH`` more stand in
-  the room on the other side, beside that door (against its wall or just in front of it)
-  and still within ``COMPANION_RADIUS_M`` of the goal, of the goal's partners that the
-  other room's type holds (:func:`place_threshold_companions`). From the neighbouring
-  room they are in view while the goal is still behind the wall.
+- **Goals by the door** (:class:`ContextSiteOrder`): a goal category's floor sites (a
+  group anchor's: bed, sofa, toilet, ...) are tried nearest a door of its room first.
+- **Unrelated objects away from goals** (the same order): any other category's floor
+  sites farther than ``KEEP_AWAY_M`` from the room's goal instances it is a weak partner
+  of (table strength below ``WEAK_PARTNER``) are tried first. Both orders apply to each
+  placement with probability ``min(1, e / DOOR_FIRST_FULL_AT)``.
+- **Companions in the room** (:func:`place_companions`): each goal instance gets about
+  ``e * COMPANIONS_PER_STRENGTH`` floor objects, centres within ``COMPANION_RADIUS_M`` of
+  its centre, against a wall or free-standing, nearest a door of the room first.
+- **Companions at the threshold** (:func:`place_threshold_companions`): for each door of
+  the goal's room up to ``COMPANION_RADIUS_M + THRESHOLD_SLACK_M`` from the goal, about
+  ``e * THRESHOLD_PER_STRENGTH`` more stand in the room on the other side, against the
+  door's wall beside the opening or just in front of it, centres still within
+  ``COMPANION_RADIUS_M`` of the goal's: from the neighbouring room they are in view while
+  the goal is hidden by the wall.
 
-Companion categories are drawn with weight ``strength(goal, c) ** (2 s)``: the more the
-world follows the table, the more a companion is one of the goal's typical partners.
+Companions are furniture (at least ``FURNITURE_MIN_M`` in their largest dimension, so seen
+across a room) of the categories the room they stand in may hold, drawn with weight
+``strength(goal, c) ** (2 s)`` from the scaled table: the more the world follows the table,
+the more a companion is one of the goal's strongest partners. The house generator places
+every room's groups first (the goals come with them), then the companions while the floor
+is still free, then the rest of every room (:func:`sernav.sim.generator.house_gen.furnish_house`).
 """
 
 from __future__ import annotations

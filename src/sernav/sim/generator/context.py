@@ -15,14 +15,16 @@ each clipped to ``[0, 1]``. At ``s = 0`` (``none``) every group member is drawn 
 same probability whatever it stands with and every room type draws the same mix: a
 negative control. ``s = 1`` (``default``) is the calibrated world itself: the table is
 returned unchanged and nothing else happens, so houses, episodes and records are those of
-today bit for bit. Above 1 typical pairings and room mixes are exaggerated, and each goal
-instance (a target category of the catalog's vocabularies) gets about
-``(s - 1)`` *companions* (:mod:`sernav.sim.generator.companions`): floor
-objects of the categories the (scaled) table places most strongly with it, drawn with
-weight ``strength^2``, standing within 2 m of it on the side of the
-room's doors, so that they come into view on the way in (``positive``, the positive
-control). The catalog's group geometry (which member stands where relative to its
-anchor) is never scaled.
+today bit for bit. Above 1 typical pairings and room mixes are exaggerated and the world
+is arranged so that context is seen before the goal, as in a house where the bathroom's
+sink shows through the door before the toilet behind the wall
+(:mod:`sernav.sim.generator.companions`): goal instances (the dataset's target
+categories) stand by a door of their room, each gets about ``(s - 1)`` *companions* in its
+room and about ``(s - 1)`` more in the room beyond each door near it (floor furniture of
+the categories the scaled table places most strongly with it, within 2 m of it), and other
+objects keep away from goals they are weak partners of (``positive``, the positive
+control). The catalog's group geometry (which member stands where relative to its anchor)
+is never scaled.
 
 The transform is a pure function of the table and ``s``; the scaled table has its own
 digest, so a dataset built at another level is cached apart (its houses carry it).
