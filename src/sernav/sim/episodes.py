@@ -278,7 +278,13 @@ def _sample_start(
         if euclid <= 0 or geo / euclid < cfg.min_geodesic_euclidean_ratio:
             continue
         yaw = float(rng.uniform(-math.pi, math.pi))
-        closest = _closest_goal(grid, goals, owners, vps, float(x), float(z))
+        try:
+            closest = _closest_goal(grid, goals, owners, vps, float(x), float(z))
+        except ValueError:
+            # A start in a pocket of floor joined to the rest only corner to corner: the
+            # fast marching from it cannot get out. No such start in the default worlds
+            # (their builds never got here); dense context-strength worlds have a few.
+            continue
         return (float(x), 0.0, float(z)), yaw, float(geo), euclid, closest
     return None
 
