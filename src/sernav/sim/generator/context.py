@@ -15,14 +15,16 @@ each clipped to ``[0, 1]``. At ``s = 0`` (``none``) every group member is drawn 
 same probability whatever it stands with and every room type draws the same mix: a
 negative control. ``s = 1`` (``default``) is the calibrated world itself: the table is
 returned unchanged and nothing else happens, so houses, episodes and records are those of
-today bit for bit. Above 1 typical pairings and room mixes are exaggerated, and each goal
-instance (a target category of the catalog's vocabularies) gets about
-``(s - 1)`` *companions* (:mod:`sernav.sim.generator.companions`): floor
-objects of the categories the (scaled) table places most strongly with it, drawn with
-weight ``strength^2``, standing within 2 m of it on the side of the
-room's doors, so that they come into view on the way in (``positive``, the positive
-control). The catalog's group geometry (which member stands where relative to its
-anchor) is never scaled.
+today bit for bit. Above 1 typical pairings and room mixes are exaggerated and the world
+is arranged so that context is seen before the goal, as in a house where the bathroom's
+sink shows through the door before the toilet behind the wall
+(:mod:`sernav.sim.generator.companions`): goal instances (the dataset's target
+categories) stand by a door of their room, each gets about ``(s - 1)`` *companions* in its
+room and about ``(s - 1)`` more in the room beyond each door near it (floor furniture of
+the categories the scaled table places most strongly with it, within 2 m of it), and other
+objects keep away from goals they are weak partners of (``positive``, the positive
+control). The catalog's group geometry (which member stands where relative to its anchor)
+is never scaled.
 
 The transform is a pure function of the table and ``s``; the scaled table has its own
 digest, so a dataset built at another level is cached apart (its houses carry it).
@@ -43,9 +45,12 @@ from sernav.vocabulary.cooccurrence import Cooccurrence, NearRelation
 #: (``sernav dataset context-stats``; docs/datasets.md), never from agent results.
 CONTEXT_LEVELS: Final[dict[str, float]] = {"none": 0.0, "default": 1.0, "positive": 3.0}
 DEFAULT_CONTEXT_STRENGTH: Final = CONTEXT_LEVELS["default"]
-#: Names what the other levels make of a house; bumped whenever the same (config, seed) at
-#: a level other than the default gives other houses (part of their dataset cache key).
+#: Names what the levels below the default make of a house; bumped whenever the same
+#: (config, seed) at such a level gives other houses (part of their dataset cache key).
 CONTEXT_GENERATOR: Final = "sernav-context-v1"
+#: The same for the levels above the default (companions, goals by the door; v2: issue 31's
+#: second part, context placed where it is seen before the goal).
+POSITIVE_CONTEXT_GENERATOR: Final = "sernav-context-v2"
 #: Largest strength accepted: far above it every table number is 0 or 1 already.
 MAX_CONTEXT_STRENGTH: Final = 10.0
 
@@ -81,6 +86,12 @@ def context_level_name(strength: float) -> str:
         if abs(value - strength) < 1e-12:
             return name
     return f"{strength:g}"
+
+
+def context_generator(strength: float) -> str:
+    """The generator name a house at ``strength`` carries in its table digest and cache key
+    (not used at the default level, which is today's world)."""
+    return POSITIVE_CONTEXT_GENERATOR if strength > DEFAULT_CONTEXT_STRENGTH else CONTEXT_GENERATOR
 
 
 def _scale(value: float, mean: float, strength: float) -> float:
@@ -120,7 +131,7 @@ def scaled_cooccurrence(table: Cooccurrence, strength: float) -> Cooccurrence:
         }
         for room in table.room_types
     }
-    tag = f"{table.digest}:{CONTEXT_GENERATOR}:context_strength={strength!r}"
+    tag = f"{table.digest}:{context_generator(strength)}:context_strength={strength!r}"
     digest = hashlib.sha256(tag.encode()).hexdigest()
     return replace(table, priors=priors, relations=relations, digest=digest[:16])
 
@@ -130,7 +141,9 @@ __all__ = [
     "CONTEXT_LEVELS",
     "DEFAULT_CONTEXT_STRENGTH",
     "MAX_CONTEXT_STRENGTH",
+    "POSITIVE_CONTEXT_GENERATOR",
     "ContextStrength",
+    "context_generator",
     "context_level_name",
     "parse_context_strength",
     "scaled_cooccurrence",
