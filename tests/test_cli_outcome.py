@@ -1,6 +1,6 @@
-"""Every command ends alike on stderr (``sernav.cli.interrupt.command_outcome``): an error is one line
-and exit 2, Ctrl-C exits 130, SIGTERM 143 (after the body's clean-up), a failed record
-write exits 1 and says what is kept."""
+"""Every command ends alike, on stderr (``sernav.cli.interrupt.command_outcome``): an error
+is one line and exit 2, Ctrl-C exits 130, SIGTERM 143 (after the body's clean-up), a failed
+record write exits 1 and says what is kept."""
 
 from __future__ import annotations
 
