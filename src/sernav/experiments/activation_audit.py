@@ -54,6 +54,7 @@ from sernav.experiments.oracle import GoalOracleHook
 from sernav.experiments.perception_setup import PerceptionSetup
 from sernav.experiments.preflight import check_setup
 from sernav.experiments.selection import Pick, pick_episodes
+from sernav.experiments.store import write_text_atomic
 from sernav.geometry import episode_to_plan
 from sernav.policy.core.agent import Agent
 from sernav.policy.core.telemetry import FieldSource, FrontierScores, ScoredFrontiers
@@ -510,7 +511,7 @@ def write_audit(
     """The summary, the settings it ran with and every decision, as JSON."""
     report = AuditReport.of(config, summary, decisions)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(report.to_json(), indent=1) + "\n", encoding="utf-8")
+    write_text_atomic(path, json.dumps(report.to_json(), indent=1) + "\n")
 
 
 __all__ = [

@@ -54,6 +54,7 @@ from sernav.experiments.harness.bootstrap import (
 )
 from sernav.experiments.harness.spec import Experiment
 from sernav.experiments.selection import pick_episodes
+from sernav.experiments.store import write_text_atomic
 from sernav.experiments.summary import RunSummary
 from sernav.mapping.depth import denormalize_depth
 from sernav.perception.profiles import NoiseProfile, load_noise_profile
@@ -849,9 +850,7 @@ def key_lines(result: CalibrationResult) -> list[str]:
 
 def write_json(result: CalibrationResult, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(result.to_json() + "\n", "utf-8")
-    tmp.replace(path)
+    write_text_atomic(path, result.to_json() + "\n")
 
 
 # ----------------------------------------------------------------------------- plots

@@ -31,6 +31,7 @@ from sernav.experiments.harness.bootstrap import cluster_bootstrap_mean
 from sernav.experiments.perception_setup import PerceptionSetup
 from sernav.experiments.preflight import check_setup
 from sernav.experiments.selection import pick_episodes
+from sernav.experiments.store import write_text_atomic
 from sernav.geometry import episode_to_plan
 from sernav.policy.config import AgentConfig
 from sernav.policy.core.agent import Agent
@@ -265,7 +266,7 @@ def measure_kappa(
 
 def write_kappa_report(path: Path, report: KappaReport) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(report.to_json(), indent=1) + "\n", encoding="utf-8")
+    write_text_atomic(path, json.dumps(report.to_json(), indent=1) + "\n")
 
 
 __all__ = [
