@@ -7,13 +7,14 @@ from __future__ import annotations
 import os
 import signal
 import time
+from pathlib import Path
 
 import pytest
 import typer
 
 from sernav.cli.interrupt import command_outcome
 from sernav.errors import ConfigError
-from sernav.experiments.store import ResultsWriteError
+from sernav.experiments.store import ResultsWriteError, write_text_atomic
 
 
 def test_an_error_is_one_line_and_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
@@ -66,3 +67,20 @@ def test_a_failed_write_without_a_store_is_a_plain_error(
         raise ResultsWriteError("cannot write x.json")
     assert ended.value.exit_code == 2
     assert capsys.readouterr().err.strip() == "error: cannot write x.json"
+
+
+def test_a_report_that_cannot_be_written_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A report's folder that cannot be made (a file stands where it should be) is a
+    one-line error through the store's writer, not a traceback; nothing is left behind."""
+    blocker = tmp_path / "runs"
+    blocker.write_text("not a folder")
+    target = blocker / "calibration.json"
+    with pytest.raises(typer.Exit) as ended, command_outcome("interrupted"):
+        write_text_atomic(target, "{}\n", parents=True)
+    assert ended.value.exit_code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {target}: cannot write it (")
+    assert "\n" not in err
+    assert blocker.read_text() == "not a folder"

@@ -510,8 +510,7 @@ def write_audit(
 ) -> None:
     """The summary, the settings it ran with and every decision, as JSON."""
     report = AuditReport.of(config, summary, decisions)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, json.dumps(report.to_json(), indent=1) + "\n")
+    write_text_atomic(path, json.dumps(report.to_json(), indent=1) + "\n", parents=True)
 
 
 __all__ = [

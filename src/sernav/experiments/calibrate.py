@@ -849,8 +849,7 @@ def key_lines(result: CalibrationResult) -> list[str]:
 
 
 def write_json(result: CalibrationResult, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, result.to_json() + "\n")
+    write_text_atomic(path, result.to_json() + "\n", parents=True)
 
 
 # ----------------------------------------------------------------------------- plots

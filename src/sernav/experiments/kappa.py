@@ -265,8 +265,7 @@ def measure_kappa(
 
 
 def write_kappa_report(path: Path, report: KappaReport) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, json.dumps(report.to_json(), indent=1) + "\n")
+    write_text_atomic(path, json.dumps(report.to_json(), indent=1) + "\n", parents=True)
 
 
 __all__ = [

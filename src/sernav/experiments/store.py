@@ -40,10 +40,13 @@ def _reason(exc: OSError) -> str:
     return exc.strerror or str(exc) or type(exc).__name__
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``path`` whole or not at all (through ``path.tmp``, removed on failure)."""
+def write_text_atomic(path: Path, text: str, *, parents: bool = False) -> None:
+    """Write ``path`` whole or not at all (through ``path.tmp``, removed on failure);
+    ``parents``: create its folder first. Any failure is a :class:`ResultsWriteError`."""
     tmp = path.with_name(path.name + ".tmp")
     try:
+        if parents:
+            path.parent.mkdir(parents=True, exist_ok=True)
         tmp.write_text(text, encoding="utf-8")
         tmp.replace(path)
     except OSError as exc:
