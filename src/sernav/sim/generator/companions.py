@@ -79,7 +79,6 @@ class ContextSiteOrder:
     :func:`door_first_probability` per placement (a draw from the room's generator)."""
 
     def __init__(self, strength: float, goal_categories: frozenset[str]) -> None:
-        self.strength = strength
         self.goals = goal_categories
         self.probability = door_first_probability(strength)
 
@@ -162,13 +161,12 @@ def place_companions(f: RoomFurnisher, strength: float, goal_categories: frozens
 
 def place_threshold_companions(
     furnishers: Sequence[RoomFurnisher], strength: float, goal_categories: frozenset[str]
-) -> set[int]:
+) -> None:
     """Above the default level, after every room is furnished: companions beyond the doors
     near each goal instance (see the module docstring), placed with the neighbouring
-    room's furnisher; the indices of the furnishers that got any."""
-    touched: set[int] = set()
+    room's furnisher."""
     if strength <= DEFAULT_CONTEXT_STRENGTH:
-        return touched
+        return
     by_room = {f.geom.room_id: i for i, f in enumerate(furnishers)}
     for f in furnishers:
         goals: list[Placed] = [p for p in list(f.placed) if p.category in goal_categories]
@@ -180,26 +178,22 @@ def place_threshold_companions(
                 other_id = next(r for r in ds.door.rooms if r != f.geom.room_id)
                 if other_id not in by_room:
                     continue
-                i = by_room[other_id]
-                if _threshold(furnishers[i], goal, ds.door.id, strength):
-                    touched.add(i)
-    return touched
+                _threshold(furnishers[by_room[other_id]], goal, ds.door.id, strength)
 
 
-def _threshold(g: RoomFurnisher, goal: Placed, door_id: int, strength: float) -> bool:
+def _threshold(g: RoomFurnisher, goal: Placed, door_id: int, strength: float) -> None:
     """Companions of ``goal`` (in another room) in room ``g`` beside door ``door_id``."""
     side = next((ds for ds in g.geom.doors if ds.door.id == door_id), None)
     if side is None:
-        return False
+        return
     names, weights = companion_weights(g, goal.category, g.room.name, strength)
     if not names:
-        return False
+        return
     edge = g.geom.edges[side.edge]
     normal = np.asarray(edge.normal, dtype=np.float64)  # into room g
     tangent = np.array([1.0, 0.0]) if edge.axis == 0 else np.array([0.0, 1.0])
     door = np.asarray(side.door.center, dtype=np.float64)
     spread = COMPANION_RADIUS_M + THRESHOLD_SLACK_M
-    placed_any = False
     for _ in range(companion_count(g, strength, THRESHOLD_PER_STRENGTH)):
         name = names[int(g.rng.choice(len(names), p=weights))]
         size = g._size(g.catalog.category(name), "floor")
@@ -222,9 +216,7 @@ def _threshold(g: RoomFurnisher, goal: Placed, door_id: int, strength: float) ->
         ok = np.flatnonzero(np.hypot(xy[:, 0] - goal.cx, xy[:, 1] - goal.cz) <= COMPANION_RADIUS_M)
         ok = ok[np.argsort(np.hypot(*(xy[ok] - door).T), kind="stable")]  # nearest the door
         cands = np.column_stack([xy[ok], k[ok]])
-        got = g.try_floor(name, size, cands, g._new_group(), [modes[j] for j in ok])
-        placed_any |= got is not None
-    return placed_any
+        g.try_floor(name, size, cands, g._new_group(), [modes[j] for j in ok])
 
 
 def _is_furniture(spec: CategorySpec) -> bool:

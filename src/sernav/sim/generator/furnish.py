@@ -939,17 +939,11 @@ def _any_overlap3(a: FloatArray, b: FloatArray) -> NDArray[np.bool_]:
     return np.asarray(ov.any(axis=1))
 
 
-def furnish_room(
-    furnisher: RoomFurnisher, extra: Callable[[RoomFurnisher], None] | None = None
-) -> list[Placed]:
+def furnish_room(f: RoomFurnisher) -> list[Placed]:
     """Groups (by their room-type probability), then objects by priors: floor, windows,
-    wall, stacked on receptacles, clutter, then ``extra`` (None: nothing); finally the
-    reachability pruning."""
-    f = furnisher
+    wall, stacked on receptacles, clutter; finally the reachability pruning."""
     furnish_groups(f)
     furnish_rest(f)
-    if extra is not None:
-        extra(f)
     f.prune_unreachable()
     return f.placed
 
