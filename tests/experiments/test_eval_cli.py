@@ -317,3 +317,23 @@ def test_stage_clock_timed_wrapper_counts_calls_and_keeps_results() -> None:
     assert timed(1, y=2) == 3
     assert timed(3, y=4) == 7
     assert clock.take_step()["mapping"] == 1.0
+
+
+def test_eval_targets_runs_only_their_episodes(config_file: Path, tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    args = ["eval", "--config", str(config_file), "--targets", "bed, toilet", "--episodes", "2"]
+    result = CliRunner().invoke(app, [*args, "--pick", "spread", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    categories = [r["object_category"] for r in records_of(out)]
+    assert len(categories) == 2 and set(categories) <= {"bed", "toilet"}
+
+
+def test_eval_with_a_target_no_episode_has_exits_2_before_any_episode(
+    config_file: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "run"
+    args = ["eval", "--config", str(config_file), "--targets", "bathtub", "--out", str(out)]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2
+    assert "targets: 'bathtub' is no episode's goal in hm3d-like val-mini" in result.output
+    assert not (out / "episodes.jsonl").exists()

@@ -197,3 +197,36 @@ def test_a_worker_that_keeps_dying_is_a_one_line_error(tmp_path: Path) -> None:
     with pytest.raises(EpisodeError, match=r"died 1 time\(s\)") as err:
         list(backend.run(tasks))
     assert "\n" not in str(err.value)
+
+
+def _one_cell_experiment(folder: Path, base_extra: str) -> Experiment:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "chosen.yaml"
+    path.write_text(
+        "name: chosen\ntitle: Chosen goals\nbase:\n  dataset: hm3d-like\n  split: val-mini\n"
+        "  agent: {name: frontier}\n  env: {max_episode_steps: 24}\n"
+        f"{base_extra}grids: [{{noise_scale: [0.0]}}]\n"
+        "table: {rows: [agent], columns: [noise_scale], metrics: [success]}\n"
+    )
+    return Experiment.load(path)
+
+
+def test_targets_in_an_experiment_run_only_their_episodes(tmp_path: Path) -> None:
+    from sernav.sim.factory import resolve_dataset
+
+    data = resolve_dataset("hm3d-like", "val-mini")
+    toilets = [e.episode_id for e in data.episodes if e.object_category == "toilet"]
+    assert 2 <= len(toilets) < len(data.episodes)
+    exp = _one_cell_experiment(tmp_path, "  targets: [toilet]\n")
+    out = run_experiment(exp, tmp_path / "out", episodes=2, pick="first")
+    (summary,) = out.summaries
+    assert [r.object_category for r in summary.records] == ["toilet", "toilet"]
+    assert sorted(r.episode_id for r in summary.records) == sorted(toilets[:2])
+
+
+def test_an_experiment_target_no_episode_has_is_a_one_line_error(tmp_path: Path) -> None:
+    from sernav.errors import ConfigError
+
+    exp = _one_cell_experiment(tmp_path, "  targets: [bathtub]\n")
+    with pytest.raises(ConfigError, match="targets: 'bathtub' is no episode's goal in hm3d-like"):
+        run_experiment(exp, tmp_path / "out", episodes=1)

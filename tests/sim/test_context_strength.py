@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -117,6 +118,23 @@ def test_the_summary_reads_lift_and_how_far_ahead_informative_context_shows() ->
     assert s.same_point_share == pytest.approx(1 / 3)
     assert s.never_share == pytest.approx(1 / 3)
     assert rows[0].lead_m == pytest.approx(4.0) and rows[2].lead_m is None
+    toilet = ctx(1, 2, 1, 10, 8.0, 5.0, category="toilet")  # 3 m ahead
+    by_target = summarize_context([*rows, toilet]).early_by_target
+    assert by_target == {"bed": pytest.approx(1 / 3), "toilet": 1.0}
+
+
+def test_context_stats_pools_the_episodes_of_chosen_targets() -> None:
+    args = ["dataset", "context-stats", "hm3d-like", "--split", "val-mini", "--levels", "default"]
+    result = CliRunner().invoke(app, [*args, "--targets", "toilet,bed", "--episodes", "4"])
+    assert result.exit_code == 0, result.output
+    assert "episodes of toilet, bed" in result.output
+    assert re.search(r"episodes\s+4\n", result.output)
+    named = re.search(r"lift by target\s+(.*)\n", result.output)
+    assert named is not None
+    assert {part.split()[0] for part in named.group(1).split(", ")} <= {"bed", "toilet"}
+    bad = CliRunner().invoke(app, [*args, "--targets", "bathtub"])
+    assert bad.exit_code == 2
+    assert "--targets: 'bathtub' is no episode's goal in hm3d-like val-mini" in bad.output
 
 
 def test_the_shortest_path_walks_through_the_door(two_rooms: House) -> None:

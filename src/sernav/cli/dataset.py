@@ -21,7 +21,11 @@ from sernav.cli.options import (
 from sernav.config import benchmark_version as checked_version
 from sernav.errors import ConfigError, SernavError
 from sernav.experiments.preflight import check_writable
-from sernav.experiments.selection import pick_episodes
+from sernav.experiments.selection import (
+    check_targets,
+    parse_targets,
+    select_episodes,
+)
 from sernav.sim import factory
 from sernav.sim.context_stats import episode_contexts, format_context_summary, summarize_context
 from sernav.sim.dataset import (
@@ -168,6 +172,10 @@ def dataset_context_stats(
         int | None,
         typer.Option(help="Measure N episodes spread over the houses (default: all)."),
     ] = None,
+    targets: Annotated[
+        str | None,
+        typer.Option(help="Comma-separated goal categories: only their episodes (pooled)."),
+    ] = None,
     dataset_seed: DatasetSeedOption = None,
     benchmark_version: BenchmarkVersionOption = None,
 ) -> None:
@@ -181,6 +189,7 @@ def dataset_context_stats(
         if not values:
             raise ConfigError("--levels: name at least one context strength")
         version = checked_version(benchmark_version)
+        chosen_targets = parse_targets(targets)
         for value in values:
             assert value is not None
             data = resolve_dataset(
@@ -192,9 +201,17 @@ def dataset_context_stats(
                 benchmark_version=version,
             )
             rel = load_relations(relations, data.vocabulary)
-            chosen = pick_episodes([e.scene_id for e in data.episodes], episodes, "spread")
+            categories = [e.object_category for e in data.episodes]
+            try:
+                check_targets(chosen_targets, categories, f"{dataset} {split}")
+            except ValueError as exc:
+                raise ConfigError(f"--{exc}") from exc
+            scenes = [e.scene_id for e in data.episodes]
+            chosen = select_episodes(scenes, categories, episodes, "spread", chosen_targets)
             rows = episode_contexts(data, rel, indices=chosen)
             title = f"{dataset} {split} v{version} context {context_level_name(value)} ({value:g})"
+            if chosen_targets is not None:
+                title += f", episodes of {', '.join(chosen_targets)}"
             print(format_context_summary(title, summarize_context(rows)))
     except SernavError as exc:
         fail(exc)

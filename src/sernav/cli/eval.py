@@ -39,6 +39,7 @@ from sernav.experiments.config import EvalConfig, load_eval_config
 from sernav.experiments.harness.evaluate import evaluate
 from sernav.experiments.harness.steps import StepBoard
 from sernav.experiments.preflight import check_out_option, default_out_dir
+from sernav.experiments.selection import parse_targets
 from sernav.experiments.store import ResultsWriteError
 from sernav.experiments.summary import format_table
 
@@ -68,6 +69,13 @@ def eval_command(
     goal: Annotated[
         str | None,
         typer.Option(help='A goal phrase ("couch"): the episodes of the category it names.'),
+    ] = None,
+    targets: Annotated[
+        str | None,
+        typer.Option(
+            help="Comma-separated goal categories (bed,toilet): only their episodes, then "
+            "--episodes / --pick among them."
+        ),
     ] = None,
     save_viz: Annotated[
         bool, typer.Option("--save-viz/--no-save-viz", help="Top-down PNG per episode.")
@@ -104,6 +112,7 @@ def eval_command(
                 "benchmark_version": benchmark_version,
                 "seed": seed,
                 "goal": goal,
+                "targets": parse_targets(targets),
                 "save_viz": save_viz,
                 "video": video or None,
                 "record.formats": tuple(record) if record else None,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 from pathlib import Path
 
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from sernav.config import DEFAULT_BENCHMARK_VERSION, BenchmarkVersion, StrictModel, load_yaml_model
 from sernav.errors import SernavError
@@ -44,6 +44,10 @@ class EvalConfig(StrictModel):
     #: ... its first N ("first") or N spread round-robin over its houses ("spread"; see
     #: sernav.experiments.selection).
     pick: Pick = "first"
+    #: ... among the episodes of these goal categories only (``--targets bed,toilet``; None:
+    #: every episode). Like ``episodes`` and ``pick`` a selection, not part of the identity:
+    #: the records are those of the whole split.
+    targets: tuple[str, ...] | None = Field(default=None, min_length=1)
     workers: int = Field(default=1, ge=1)
     #: Seed of everything random in a run (perception noise); episodes are seeded from it
     #: and their id, so results do not depend on the number of workers.
@@ -61,6 +65,14 @@ class EvalConfig(StrictModel):
     #: run's identity: recording never changes results.
     record: RecordConfig = RecordConfig()
 
+    @model_validator(mode="after")
+    def _one_way_to_choose_goals(self) -> EvalConfig:
+        if self.goal is not None and self.targets is not None:
+            raise ValueError(
+                "goal and targets: give one (goal asks for a phrase, targets keep categories)"
+            )
+        return self
+
     @field_validator("context_strength")
     @classmethod
     def _default_world_is_none(cls, value: float | None) -> float | None:
@@ -71,7 +83,16 @@ class EvalConfig(StrictModel):
         """The fields that define results: a resumed run must match them exactly."""
         data = self.model_dump(
             mode="json",
-            exclude={"workers", "episodes", "pick", "save_viz", "video", "record", "agent"},
+            exclude={
+                "workers",
+                "episodes",
+                "pick",
+                "targets",
+                "save_viz",
+                "video",
+                "record",
+                "agent",
+            },
         )
         if self.goal is None:
             # absent rather than null: the identity of a run without a phrase is as before

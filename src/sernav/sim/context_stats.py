@@ -79,6 +79,7 @@ class ContextSummary:
     lift_by_target: dict[str, float]
     #: Episodes where informative context is in view >= lead_m of path before the goal.
     early_share: float
+    early_by_target: dict[str, float]
     #: Episodes where it first comes into view at the same path point as the goal.
     same_point_share: float
     #: Episodes with no informative context in view before the goal is reached.
@@ -97,6 +98,9 @@ def summarize_context(episodes: list[EpisodeContext], lead_m: float = 2.0) -> Co
         other = _ratio(sum(r.other_near_goal for r in rows), sum(r.other_instances for r in rows))
         return ctx / other if other and not math.isnan(other) else math.nan
 
+    def early(rows: list[EpisodeContext]) -> float:
+        return _ratio(sum(r.lead_m is not None and r.lead_m >= lead_m for r in rows), len(rows))
+
     targets = sorted({e.category for e in episodes})
     n = len(episodes)
     leads = [e.lead_m for e in episodes]
@@ -110,7 +114,8 @@ def summarize_context(episodes: list[EpisodeContext], lead_m: float = 2.0) -> Co
         ),
         lift=lift(episodes),
         lift_by_target={t: lift([e for e in episodes if e.category == t]) for t in targets},
-        early_share=_ratio(sum(d is not None and d >= lead_m for d in leads), n),
+        early_share=early(episodes),
+        early_by_target={t: early([e for e in episodes if e.category == t]) for t in targets},
         same_point_share=_ratio(sum(d is not None and abs(d) < 1e-9 for d in leads), n),
         never_share=_ratio(sum(d is None or d < 0 for d in leads), n),
     )
@@ -248,6 +253,8 @@ def format_context_summary(title: str, s: ContextSummary, lead_m: float = 2.0) -
         "  lift by target                    "
         + ", ".join(f"{t} {v:.2f}" for t, v in s.lift_by_target.items()),
         f"  informative context >= {lead_m:g} m ahead  {s.early_share:8.3f}",
+        "  ... by target                     "
+        + ", ".join(f"{t} {v:.3f}" for t, v in s.early_by_target.items()),
         f"  ... first seen with the goal      {s.same_point_share:8.3f}",
         f"  ... not seen before the goal      {s.never_share:8.3f}",
     ]

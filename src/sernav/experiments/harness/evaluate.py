@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sernav.episode.records import EpisodeRecord
+from sernav.errors import ConfigError
 from sernav.experiments.config import EvalConfig
 from sernav.experiments.folder import check_records, run_digest
 from sernav.experiments.goals import apply_goal, prepare_goal_phrases
@@ -38,7 +39,7 @@ from sernav.experiments.preflight import (
     check_writable,
     write_run_file,
 )
-from sernav.experiments.selection import pick_episodes
+from sernav.experiments.selection import check_targets, select_episodes
 from sernav.experiments.store import ResultsStore, write_text_atomic
 from sernav.experiments.summary import RunSummary, summarize
 from sernav.sim.dataset import ObjectNavDataset
@@ -92,13 +93,25 @@ def prepare_run(
     )
     if config.goal is not None:
         data = apply_goal(data, config.goal, f"{config.dataset} {config.split}")
+    try:
+        check_targets(
+            config.targets,
+            [e.object_category for e in data.episodes],
+            f"{config.dataset} {config.split}",
+        )
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from exc
     prepare_goal_phrases(data, config.agent.name)
     check_setup(config, data.vocabulary)
     check_outputs(config)
-    if config.episodes is not None and config.episodes > len(data.episodes) and notify:
+    available = sum(
+        1 for e in data.episodes if config.targets is None or e.object_category in config.targets
+    )
+    if config.episodes is not None and config.episodes > available and notify:
+        of = "" if config.targets is None else f" of {', '.join(config.targets)}"
         notify(
-            f"{config.dataset} {config.split} has {len(data.episodes)} episodes, fewer than "
-            f"the {config.episodes} asked for: running all {len(data.episodes)}"
+            f"{config.dataset} {config.split} has {available} episodes{of}, fewer than "
+            f"the {config.episodes} asked for: running all {available}"
         )
     write_run_file(out_dir, identity, data.root / data.split / f"{data.split}.json.gz")
     return data
@@ -138,7 +151,13 @@ def _evaluate_owned(
     out_dir = Path(out_dir)
     data = prepare_run(config, out_dir, dataset_progress, notify)
     split_file = data.root / data.split / f"{data.split}.json.gz"
-    chosen = pick_episodes([e.scene_id for e in data.episodes], config.episodes, config.pick)
+    chosen = select_episodes(
+        [e.scene_id for e in data.episodes],
+        [e.object_category for e in data.episodes],
+        config.episodes,
+        config.pick,
+        config.targets,
+    )
     count = len(chosen)
     store = ResultsStore(out_dir / "episodes.jsonl", notify=notify)
     pending = [i for i in chosen if data.episodes[i].episode_id not in store]

@@ -38,7 +38,7 @@ from sernav.experiments.harness.report import RunInfo, write_report
 from sernav.experiments.harness.spec import Experiment, ExperimentSpec
 from sernav.experiments.harness.worker import CellTask
 from sernav.experiments.lock import folder_lock
-from sernav.experiments.selection import Pick, pick_episodes
+from sernav.experiments.selection import Pick, check_targets, select_episodes
 from sernav.experiments.store import ResultsStore, ResultsWriteError, write_text_atomic
 from sernav.sim.factory import resolve_dataset
 
@@ -62,6 +62,8 @@ class _Split:
     split_file: Path
     episode_ids: tuple[str, ...]
     scene_ids: tuple[str, ...]
+    #: Each episode's goal category (``targets`` selects on it).
+    categories: tuple[str, ...]
     digest: str
 
 
@@ -126,12 +128,21 @@ def _run_owned(
         if cell.unavailable is not None and notify is not None:
             notify(f"{cell.id}: not run: {cell.unavailable}")
     splits = _resolve_splits([c for c in cells if c.unavailable is None])
+    for cell in cells:
+        if cell.unavailable is None:
+            where = f"{cell.config.dataset} {cell.config.split}"
+            try:
+                check_targets(cell.config.targets, splits[_split_key(cell)].categories, where)
+            except ValueError as exc:
+                raise ConfigError(f"{cell.id}: {exc}") from exc
     cells = [
         c if c.unavailable is not None else with_episodes(c, splits[_split_key(c)].digest)
         for c in cells
     ]
     runnable = [c for c in cells if c.unavailable is None]
-    picked = {c.id: _wanted(splits[_split_key(c)], episodes, pick) for c in runnable}
+    picked = {
+        c.id: _wanted(splits[_split_key(c)], episodes, pick, c.config.targets) for c in runnable
+    }
     wanted = {cid: tuple(ep_id for _, ep_id in pairs) for cid, pairs in picked.items()}
     out_dir.mkdir(parents=True, exist_ok=True)
     _record_cells(out_dir / CELLS_FILE, runnable)
@@ -194,15 +205,19 @@ def _resolve_splits(cells: Sequence[Cell]) -> dict[SplitKey, _Split]:
             benchmark_version=key[4],
         )
         split_file = data.root / data.split / f"{data.split}.json.gz"
+        categories = tuple(e.object_category for e in data.episodes)
         ids = tuple(e.episode_id for e in data.episodes)
         scenes = tuple(e.scene_id for e in data.episodes)
-        out[key] = _Split(split_file, ids, scenes, split_digest(split_file))
+        out[key] = _Split(split_file, ids, scenes, categories, split_digest(split_file))
     return out
 
 
-def _wanted(split: _Split, episodes: int | None, pick: Pick) -> tuple[tuple[int, str], ...]:
+def _wanted(
+    split: _Split, episodes: int | None, pick: Pick, targets: tuple[str, ...] | None
+) -> tuple[tuple[int, str], ...]:
     """``(index in the split, episode id)`` of the episodes a cell runs."""
-    return tuple((i, split.episode_ids[i]) for i in pick_episodes(split.scene_ids, episodes, pick))
+    chosen = select_episodes(split.scene_ids, split.categories, episodes, pick, targets)
+    return tuple((i, split.episode_ids[i]) for i in chosen)
 
 
 def _record_cells(path: Path, cells: Sequence[Cell]) -> None:

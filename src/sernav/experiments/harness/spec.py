@@ -32,7 +32,8 @@ from sernav.experiments.config import EvalConfig
 from sernav.experiments.harness.axes import AXES, NUMERIC_AXES, Axis, Scalar, same_value
 from sernav.experiments.harness.metrics import METRICS, Metric
 
-#: EvalConfig fields a ``base`` may set; run-level options come from the command line.
+#: EvalConfig fields a ``base`` may set (``targets``: the experiment's goal categories, e.g.
+#: a control's); run-level options come from the command line.
 BASE_FIELDS = frozenset(
     {
         "benchmark_version",
@@ -40,6 +41,7 @@ BASE_FIELDS = frozenset(
         "split",
         "dataset_seed",
         "context_strength",
+        "targets",
         "seed",
         "agent",
         "perception",
