@@ -20,9 +20,12 @@ from sernav.sim.dataset import dataset_key, load_dataset_config, with_context_st
 from sernav.sim.generator import HouseGenConfig, generate_house
 from sernav.sim.generator.context import (
     CONTEXT_LEVELS,
+    POSITIVE_CONTEXT_GENERATOR,
+    arrangement_share,
     context_level_name,
     scaled_cooccurrence,
 )
+from sernav.sim.generator.program import CORRIDOR_ZONE, make_program
 from sernav.sim.house import STRUCTURAL_CATEGORIES, House, house_to_dict
 from sernav.sim.navmesh import NavGrid
 from sernav.sim.scene import Scene
@@ -174,6 +177,44 @@ def test_none_and_default_houses_are_byte_for_byte_as_before(
     assert got == PINNED[(version, strength)]
     if strength == 1.0:  # the level-less config is the same world
         assert [_digest(generate_house(houses, seed, "h")) for seed in (7, 11)] == got
+
+
+#: Houses of seeds 7 and 11 at the positive level, version 3, as generator
+#: POSITIVE_CONTEXT_GENERATOR makes them: a change to the positive world changes these and
+#: must bump the generator's name (its datasets are cached under it).
+PINNED_POSITIVE = ("sernav-context-v3", ["d2331177c3458cc4", "b69691321bd12fca"])
+
+
+def test_the_positive_houses_are_pinned_with_their_generator_name() -> None:
+    houses = load_dataset_config("hm3d-like", benchmark_version=3).config.houses
+    config = houses.model_copy(update={"context_strength": CONTEXT_LEVELS["positive"]})
+    goals = frozenset(load_catalog().vocabulary("hm3d"))
+    got = [_digest(generate_house(config, seed, "h", goal_categories=goals)) for seed in (7, 11)]
+    assert (POSITIVE_CONTEXT_GENERATOR, got) == PINNED_POSITIVE
+
+
+def test_the_arrangement_grows_from_the_default_to_the_positive_level() -> None:
+    assert arrangement_share(0.0) == arrangement_share(1.0) == 0.0
+    assert arrangement_share(2.0) == pytest.approx(0.5)
+    assert arrangement_share(CONTEXT_LEVELS["positive"]) == arrangement_share(6.0) == 1.0
+
+
+def _corridors(strength: float, draws: int = 400) -> int:
+    catalog = load_catalog()
+    houses = load_dataset_config("hm3d-like", benchmark_version=3).config.houses
+    config = houses.model_copy(update={"context_strength": strength})
+    return sum(
+        room.zone == CORRIDOR_ZONE
+        for seed in range(draws)
+        for room in make_program(config, catalog, np.random.default_rng(seed)).rooms
+    )
+
+
+def test_corridors_give_way_to_rooms_above_the_default() -> None:
+    default, half, positive = _corridors(1.0), _corridors(2.0), _corridors(3.0)
+    assert positive == 0  # the positive world has no corridor
+    assert 0 < half < default  # in between, their weight is halved
+    assert _corridors(0.0) == default  # below the default the room program is untouched
 
 
 def _house_context(

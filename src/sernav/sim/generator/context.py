@@ -20,11 +20,13 @@ is arranged so that context is seen before the goal, as in a house where the bat
 sink shows through the door before the toilet behind the wall
 (:mod:`sernav.sim.generator.companions`): goal instances (the dataset's target
 categories) stand by a door of their room, each gets about ``(s - 1)`` *companions* in its
-room and about ``(s - 1)`` more in the room beyond each door near it (floor furniture of
-the categories the scaled table places most strongly with it, within 2 m of it), and other
-objects keep away from goals they are weak partners of (``positive``, the positive
-control). The catalog's group geometry (which member stands where relative to its anchor)
-is never scaled.
+room and about ``(s - 1)`` more in the room beyond each door near it (furniture, or what
+hangs beside the door or lies before it, of the categories the scaled table places most
+strongly with it, within 2 m of it), other objects keep away from goals they are weak
+partners of, and corridors give way to rooms (a corridor holds almost no context: the
+table gives hallways few partners), all in proportion to :func:`arrangement_share`
+(``positive``, the positive control, applies them fully). The catalog's group geometry
+(which member stands where relative to its anchor) is never scaled.
 
 The transform is a pure function of the table and ``s``; the scaled table has its own
 digest, so a dataset built at another level is cached apart (its houses carry it).
@@ -49,10 +51,25 @@ DEFAULT_CONTEXT_STRENGTH: Final = CONTEXT_LEVELS["default"]
 #: (config, seed) at such a level gives other houses (part of their dataset cache key).
 CONTEXT_GENERATOR: Final = "sernav-context-v1"
 #: The same for the levels above the default (companions, goals by the door; v2: issue 31's
-#: second part, context placed where it is seen before the goal).
-POSITIVE_CONTEXT_GENERATOR: Final = "sernav-context-v2"
+#: second part, context placed where it is seen before the goal; v3: goals out of sight
+#: from beyond the door, the rooms likely to hold goals furnished first with their
+#: threshold companions, wall-hung and walkable threshold companions, no corridors).
+POSITIVE_CONTEXT_GENERATOR: Final = "sernav-context-v3"
+#: Strength above the default at which the arrangement of the positive side is complete:
+#: every goal placement tries its door sites first and corridors have given way
+#: (:func:`arrangement_share`).
+ARRANGEMENT_FULL_AT: Final = 2.0
 #: Largest strength accepted: far above it every table number is 0 or 1 already.
 MAX_CONTEXT_STRENGTH: Final = 10.0
+
+
+def arrangement_share(strength: float) -> float:
+    """How far the positive side's arrangement is applied at ``strength``: 0 at and below
+    the default, rising linearly to 1 at ``DEFAULT_CONTEXT_STRENGTH + ARRANGEMENT_FULL_AT``
+    (the ``positive`` level) and 1 above. It is the probability that a placement uses the
+    context site order, and the share by which corridors give way in the room program."""
+    excess = (strength - DEFAULT_CONTEXT_STRENGTH) / ARRANGEMENT_FULL_AT
+    return float(np.clip(excess, 0.0, 1.0))
 
 
 def parse_context_strength(value: object) -> object:
@@ -137,12 +154,14 @@ def scaled_cooccurrence(table: Cooccurrence, strength: float) -> Cooccurrence:
 
 
 __all__ = [
+    "ARRANGEMENT_FULL_AT",
     "CONTEXT_GENERATOR",
     "CONTEXT_LEVELS",
     "DEFAULT_CONTEXT_STRENGTH",
     "MAX_CONTEXT_STRENGTH",
     "POSITIVE_CONTEXT_GENERATOR",
     "ContextStrength",
+    "arrangement_share",
     "context_generator",
     "context_level_name",
     "parse_context_strength",

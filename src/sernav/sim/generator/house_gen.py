@@ -155,12 +155,18 @@ def furnish_house(
         else frozenset(c for v in catalog.vocabularies.values() for c in v)
     )
     order = ContextSiteOrder(strength, goals)
-    for f in furnishers:
+
+    # The rooms most likely to hold goals first, each with its companions and the
+    # threshold companions in its neighbours, so those find floor by the doors before the
+    # neighbours' own groups take it.
+    def goal_prior(f: RoomFurnisher) -> float:
+        return -sum(cooccurrence.room_prior(c, f.geom.room_type) for c in goals)
+
+    for f in sorted(furnishers, key=goal_prior):
         f.site_order = order
         furnish_groups(f)
-    for f in furnishers:
         place_companions(f, strength, goals)
-    place_threshold_companions(furnishers, strength, goals)
+        place_threshold_companions(furnishers, f, strength, goals)
     for f in furnishers:
         furnish_rest(f)
         f.prune_unreachable()

@@ -8,6 +8,10 @@ import numpy as np
 
 from sernav.sim.catalog import Catalog
 from sernav.sim.generator.config import HouseGenConfig
+from sernav.sim.generator.context import arrangement_share
+
+#: The catalog zone of corridors (hallways), which give way above the default context level.
+CORRIDOR_ZONE = "circulation"
 
 
 @dataclass(frozen=True)
@@ -40,12 +44,20 @@ def make_program(config: HouseGenConfig, catalog: Catalog, rng: np.random.Genera
     counts: dict[str, int] = {}
     for t in types:
         counts[t] = counts.get(t, 0) + 1
-    pool = dict(prog.optional_rooms)
+    pool = {t: o.weight for t, o in prog.optional_rooms.items()}
+    # Above the default the world shows context before the goal, and a corridor holds
+    # almost none (the table gives hallways few partners), so corridors give way to rooms
+    # as the arrangement grows; at the default and below the weights are untouched.
+    keep = 1.0 - arrangement_share(config.context_strength)
+    if keep < 1.0:
+        corridors = {t for t in pool if catalog.room_type(t).zone == CORRIDOR_ZONE}
+        pool = {t: w * keep if t in corridors else w for t, w in pool.items()}
+        pool = {t: w for t, w in pool.items() if w > 0.0}
     while len(types) < n_rooms:
-        names = [t for t, o in pool.items() if counts.get(t, 0) < o.max_count]
+        names = [t for t in pool if counts.get(t, 0) < prog.optional_rooms[t].max_count]
         if not names:
             break
-        weights = np.array([pool[t].weight for t in names], dtype=np.float64)
+        weights = np.array([pool[t] for t in names], dtype=np.float64)
         pick = names[int(rng.choice(len(names), p=weights / weights.sum()))]
         types.append(pick)
         counts[pick] = counts.get(pick, 0) + 1
