@@ -13,6 +13,7 @@ from sernav.errors import ConfigError
 from sernav.experiments.harness.axes import same_value
 from sernav.experiments.harness.cells import expand_cells
 from sernav.experiments.harness.spec import Experiment, load_experiment_spec, parse_pin
+from sernav.sim.generator.context import CONTEXT_LEVELS
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 EXPECTED = (
@@ -24,6 +25,7 @@ EXPECTED = (
     "fig_sensitivity",
     "robustness_noise",
     "context_sweep",
+    "psi_h_rule",
 )
 
 
@@ -227,6 +229,23 @@ def test_context_strength_is_a_numeric_world_axis(tmp_path: Path) -> None:
     )
     [cell] = expand_cells(Experiment.load(path))
     assert cell.config.context_strength == 3.0
+
+
+def test_the_psi_h_rule_runs_the_written_world_and_episodes() -> None:
+    """docs/method.md's rule: the positive control (positive world, dataset seed 41, bed /
+    sofa / toilet episodes), yolo+gdino, run seed 0, benchmark version 3, four cells."""
+    cells = expand_cells(Experiment.load(config_path("psi_h_rule")))
+    assert len(cells) == 4
+    for c in cells:
+        assert (c.config.dataset, c.config.split, c.config.dataset_seed) == ("hm3d-like", "val", 41)
+        assert c.config.context_strength == CONTEXT_LEVELS["positive"]
+        assert c.config.targets == ("bed", "sofa", "toilet")
+        assert (c.config.benchmark_version, c.config.seed) == (3, 0)
+        assert c.config.perception.noise == "yolo+gdino"
+    pairs = {(c.axes["placement"], c.axes["variant"]) for c in cells}
+    assert pairs == {
+        (p, v) for p in ("at_context", "unseen_space") for v in ("full", "no_activation")
+    }
 
 
 def test_the_context_sweep_covers_both_readings_with_and_without_activation() -> None:
