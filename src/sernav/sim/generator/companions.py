@@ -139,9 +139,10 @@ def behind_door_wall(
 
 class ContextSiteOrder:
     """The :attr:`RoomFurnisher.site_order` of a world above the default level: a goal
-    category's floor sites nearest a door of the room and least in view from beyond its
-    doors first (distance plus ``SEEN_THROUGH_DOOR_M`` times :func:`seen_through_doors`),
-    so the goal stands behind the door's wall while what stands at the threshold is seen; any
+    category's floor sites against the wall of a door of the room and least in view from
+    beyond its doors first (:func:`behind_door_wall` plus ``SEEN_THROUGH_DOOR_M`` times
+    :func:`seen_through_doors`), so the goal stands behind the door's wall while what
+    stands at the threshold is seen; any
     other category's sites away (farther than ``KEEP_AWAY_M``) from the room's goal
     instances it is a weak partner of (table strength below ``WEAK_PARTNER``) first, and
     off the floor by the doors (``DOOR_KEEP_CLEAR_M``), which threshold companions need;
@@ -191,7 +192,6 @@ class ContextSiteOrder:
                     dd = np.linalg.norm(cands[:, None, :2] - door_xy[None, :, :], axis=2)
                     key += 0.5 * (dd.min(axis=1) <= DOOR_KEEP_CLEAR_M)
                 return np.argsort(key, kind="stable")
-            d = np.linalg.norm(cands[:, None, :2] - points[None, :, :], axis=2).min(axis=1)
             seen = seen_through_doors(cands[:, :2], doors)
             behind = behind_door_wall(cands[:, :2], doors)
             return np.argsort(behind + SEEN_THROUGH_DOOR_M * seen, kind="stable")
