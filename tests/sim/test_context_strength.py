@@ -269,3 +269,19 @@ def test_context_stats_takes_the_benchmark_version() -> None:
     )
     assert result.exit_code != 0
     assert "--benchmark-version 4: no such benchmark version" in result.output
+
+
+def test_a_goal_site_behind_the_door_wall_is_out_of_sight_from_beyond_the_door() -> None:
+    from sernav.sim.generator.companions import behind_door_wall, seen_through_doors
+
+    # A 0.9 m door at x = 0, z = 3 in the room's west wall; the room lies at x > 0.
+    door = [((0.0, 3.0), 0.9, (1, 0))]
+    ahead = np.array([[0.3, 3.0]])  # just inside the opening
+    beside = np.array([[0.6, 4.8]])  # against the door's wall, 1.8 m to the side
+    far_side = np.array([[5.0, 6.5]])  # across the room, off the door's axis
+    seen = seen_through_doors(np.vstack([ahead, beside, far_side]), door)
+    assert seen[0] > 0.8 and seen[0] > seen[2] > seen[1]
+    assert seen[1] < 0.1  # the wall hides it from (almost) every eye beyond the door
+    assert seen_through_doors(ahead, []).tolist() == [0.0]
+    order = behind_door_wall(np.vstack([beside, far_side]), door)
+    assert order[0] < order[1]  # the site beside the door comes first
