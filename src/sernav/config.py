@@ -178,6 +178,10 @@ BenchmarkVersion = Literal[2, 3]
 BENCHMARK_VERSIONS: Final[tuple[int, ...]] = get_args(BenchmarkVersion)
 #: What every command uses unless told otherwise (``--benchmark-version``).
 DEFAULT_BENCHMARK_VERSION: Final[BenchmarkVersion] = 2
+#: The version that run identities, cell ids and run folder names leave unsaid: the one
+#: every result was made with before versions were named. A fixed number, not the default,
+#: so that changing the default changes no identity of a run already on record.
+IMPLICIT_BENCHMARK_VERSION: Final[BenchmarkVersion] = 2
 
 
 def benchmark_version(value: int | None) -> BenchmarkVersion:

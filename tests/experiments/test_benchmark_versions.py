@@ -10,7 +10,12 @@ import yaml
 from typer.testing import CliRunner
 
 from sernav.cli.app import app
-from sernav.config import benchmark_data_path, benchmark_version, validate_model
+from sernav.config import (
+    IMPLICIT_BENCHMARK_VERSION,
+    benchmark_data_path,
+    benchmark_version,
+    validate_model,
+)
 from sernav.errors import ConfigError
 from sernav.experiments.config import EvalConfig, PerceptionConfig
 from sernav.experiments.harness.cells import cell_id_for, expand_cells, portable_identity
@@ -26,9 +31,12 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_version_2_identities_are_those_of_before_versions_were_selectable():
     # Pinned from main before this option existed: the cell ids and default folders of
-    # version 2 runs are unchanged, so every earlier store and folder resumes.
-    default = EvalConfig()
+    # version 2 runs are unchanged, so every earlier store and folder resumes, whichever
+    # version is the default (IMPLICIT_BENCHMARK_VERSION, not the default, is left unsaid).
+    assert IMPLICIT_BENCHMARK_VERSION == 2
+    default = EvalConfig(benchmark_version=2)
     vlfm = EvalConfig(
+        benchmark_version=2,
         dataset="mp3d-like",
         split="val",
         agent=AgentConfig(name="vlfm"),
@@ -41,7 +49,7 @@ def test_version_2_identities_are_those_of_before_versions_were_selectable():
 
 
 def test_version_3_is_another_world_and_another_identity():
-    v2 = EvalConfig(perception=PerceptionConfig(noise="yolo+gdino"))
+    v2 = EvalConfig(benchmark_version=2, perception=PerceptionConfig(noise="yolo+gdino"))
     v3 = v2.model_copy(update={"benchmark_version": 3})
     assert v2.versions() == {"noise_profile": 2, "dataset": 2}
     assert v3.versions() == {"noise_profile": 3, "dataset": 3}

@@ -34,7 +34,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from sernav.config import DEFAULT_BENCHMARK_VERSION, BenchmarkVersion
+from sernav.config import DEFAULT_BENCHMARK_VERSION, IMPLICIT_BENCHMARK_VERSION, BenchmarkVersion
 from sernav.episode.records import EpisodeRecord
 from sernav.experiments.calibration_keys import bootstrap_statistic, dataset_name, key_estimate
 from sernav.experiments.calibration_result import (
@@ -685,11 +685,11 @@ def calibration_experiment(request: CalibrationRequest) -> Experiment:
 
     dump = eval_config(request, CALIBRATION_AGENTS[0]).model_dump(mode="json")
     base = {k: v for k, v in dump.items() if k in BASE_FIELDS}
-    if request.benchmark_version == DEFAULT_BENCHMARK_VERSION:
+    if request.benchmark_version == IMPLICIT_BENCHMARK_VERSION:
         base.pop("benchmark_version")
     # One report folder per dataset, profile and version in a shared store.
     name = f"calibration-{dataset_name(request.dataset)}-{request.noise}"
-    if request.benchmark_version != DEFAULT_BENCHMARK_VERSION:
+    if request.benchmark_version != IMPLICIT_BENCHMARK_VERSION:
         name += f"-v{request.benchmark_version}"
     spec = ExperimentSpec(
         name=re.sub(r"[^a-z0-9_\-]", "_", name.lower()),

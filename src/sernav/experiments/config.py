@@ -7,7 +7,13 @@ from pathlib import Path
 
 from pydantic import Field, field_validator, model_validator
 
-from sernav.config import DEFAULT_BENCHMARK_VERSION, BenchmarkVersion, StrictModel, load_yaml_model
+from sernav.config import (
+    DEFAULT_BENCHMARK_VERSION,
+    IMPLICIT_BENCHMARK_VERSION,
+    BenchmarkVersion,
+    StrictModel,
+    load_yaml_model,
+)
 from sernav.errors import SernavError
 from sernav.experiments.selection import Pick
 from sernav.policy.config import AgentConfig
@@ -99,8 +105,8 @@ class EvalConfig(StrictModel):
             data.pop("goal", None)
         if self.context_strength is None:
             data.pop("context_strength", None)  # likewise for the dataset's own world
-        if self.benchmark_version == DEFAULT_BENCHMARK_VERSION:
-            # absent at the default, so that every earlier run and cell id stays as it was
+        if self.benchmark_version == IMPLICIT_BENCHMARK_VERSION:
+            # absent at version 2, so that every earlier run and cell id stays as it was
             # (``versions`` below tells the datasets and profiles apart in any case)
             data.pop("benchmark_version", None)
         data["agent"] = self.agent.identity()

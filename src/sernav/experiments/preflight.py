@@ -16,7 +16,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from sernav.config import DEFAULT_BENCHMARK_VERSION
+from sernav.config import IMPLICIT_BENCHMARK_VERSION
 from sernav.errors import ConfigError
 from sernav.experiments.config import EvalConfig, PerceptionConfig
 from sernav.experiments.perception_setup import PerceptionSetup
@@ -184,7 +184,7 @@ def default_out_dir(config: EvalConfig, root: Path = Path("out")) -> Path:
         parts.append(f"dseed{config.dataset_seed}")
     if config.context_strength is not None:
         parts.append(f"ctx-{context_level_name(config.context_strength)}")
-    if config.benchmark_version != DEFAULT_BENCHMARK_VERSION:
+    if config.benchmark_version != IMPLICIT_BENCHMARK_VERSION:
         parts.append(f"v{config.benchmark_version}")
     rest = _unnamed(config)
     if rest != _unnamed(EvalConfig(agent=AgentConfig(name=agent.name))):
