@@ -2,7 +2,10 @@
 # negative control; 1 = the calibrated default; 3 = positive, the positive control;
 # docs/datasets.md), for the baselines and for SER-Nav in both readings of Psi_h
 # (docs/method.md), with and without activation. SR(full) - SR(no_activation) per
-# reading and level is the paired column below. Measure on calibration version 3.
+# reading and level is the paired column below. Measure on calibration version 3. The
+# positive control proper is the positive world's bed, sofa and toilet episodes
+# (docs/method.md): `--set "targets=[bed, sofa, toilet]"` runs the sweep on those targets at
+# every level, in the same store (targets select episodes; cell ids do not change).
 name: context_sweep
 title: "Does context help here? SR over the world's context strength"
 description: >
