@@ -260,3 +260,10 @@ def test_the_context_sweep_covers_both_readings_with_and_without_activation() ->
     assert placed == {"at_context", "unseen_space"}
     baselines = [c for c in cells if c.axes["agent"] != "sernav"]
     assert {c.axes["placement"] for c in baselines} == {"at_context"}  # the default, unset
+
+
+def test_a_targets_pin_selects_episodes_without_changing_cell_ids() -> None:
+    experiment = Experiment.load(config_path("context_sweep"))
+    pinned = expand_cells(experiment, dict([parse_pin("targets=[bed, sofa, toilet]")]))
+    assert {c.config.targets for c in pinned} == {("bed", "sofa", "toilet")}
+    assert [c.id for c in pinned] == [c.id for c in expand_cells(experiment)]
