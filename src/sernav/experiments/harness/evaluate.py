@@ -93,20 +93,16 @@ def prepare_run(
     )
     if config.goal is not None:
         data = apply_goal(data, config.goal, f"{config.dataset} {config.split}")
+    categories = [e.object_category for e in data.episodes]
     try:
-        check_targets(
-            config.targets,
-            [e.object_category for e in data.episodes],
-            f"{config.dataset} {config.split}",
-        )
+        check_targets(config.targets, categories, f"{config.dataset} {config.split}")
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
     prepare_goal_phrases(data, config.agent.name)
     check_setup(config, data.vocabulary)
     check_outputs(config)
-    available = sum(
-        1 for e in data.episodes if config.targets is None or e.object_category in config.targets
-    )
+    scenes = [e.scene_id for e in data.episodes]
+    available = len(select_episodes(scenes, categories, None, "first", config.targets))
     if config.episodes is not None and config.episodes > available and notify:
         of = "" if config.targets is None else f" of {', '.join(config.targets)}"
         notify(
