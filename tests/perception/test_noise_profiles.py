@@ -90,15 +90,14 @@ def test_confidence_mean_follows_distance():
 
 #: The parameters of each packaged profile version (sha256 of the loaded model's JSON dump):
 #: changing a number without bumping ``version`` fails here, so a store never holds results of
-#: two parameter sets under one version. Version 3 (benchmark version 3, issue 30) holds
-#: version 2's numbers until its fit is frozen; the fit re-pins it (v3 is not released yet).
+#: two parameter sets under one version. Version 3 is issue 30's frozen fit.
 PINNED = {
     ("oracle", 2): "9716ce6173ddd871",
     ("gdino", 2): "c17e1ca143524e53",
     ("yolo+gdino", 2): "247466948039366d",
     ("oracle", 3): "d30fe10f1d234c72",
     ("gdino", 3): "4371378f231020cb",
-    ("yolo+gdino", 3): "f209932ee305891f",
+    ("yolo+gdino", 3): "69228d89849adf16",
 }
 
 
@@ -115,10 +114,17 @@ def test_packaged_profile_parameters_are_pinned_to_their_version(name, benchmark
 
 
 @pytest.mark.parametrize("name", ["oracle", "gdino", "yolo+gdino"])
-def test_version_3_profiles_differ_from_version_2_only_in_version_until_the_fit(name):
+def test_version_3_profiles_differ_from_version_2_only_where_the_fit_moved_them(name):
+    """docs/perception.md, version 3: the fit moved YOLO's far confidence of correct
+    detections (0.60 -> 0.42) and nothing else."""
     v2 = load_noise_profile(name, 1.0).model_dump(mode="json")
     v3 = load_noise_profile(name, 1.0, benchmark_version=3).model_dump(mode="json")
     assert v2.pop("version") == 2 and v3.pop("version") == 3
+    if name == "yolo+gdino":  # YOLO's numbers are the override of the COCO labels
+        moved = [
+            o["confidence"]["correct"] for v in (v2, v3) for o in v["overrides"] if o["confidence"]
+        ]
+        assert [m.pop("far_mean") for m in moved] == [0.60, 0.42]
     assert v2 == v3
 
 

@@ -1,6 +1,6 @@
-# Benchmark version 3 (issue 30: calibration on whole splits). Until the version-3 fit is
-# frozen (docs/perception.md, "Version 3: fit procedure") every number equals version 2's;
-# each number the fit moves says so beside it.
+# Benchmark version 3 (issue 30: calibration on whole splits; docs/perception.md, "Version 3:
+# fit procedure"). Every number equals version 2's except the one the fit moved, which says
+# so beside it.
 # Simulated two-detector pipeline as VLFM and ApexNav run it: a closed-set YOLO detector for
 # the labels that are COCO classes (listed under overrides) and Grounding DINO for the rest.
 # The G-DINO part is the `gdino` profile unchanged. For COCO labels, misses and look-alike
@@ -12,7 +12,7 @@
 # agents only, never on SER-Nav or ApexNav-style results.
 name: yolo+gdino
 description: YOLO for COCO-class labels, Grounding DINO for the rest (COCO classes cleaner)
-version: 3                   # v3: issue 30, whole-split calibration (numbers as v2 until the fit)
+version: 3                   # v3: issue 30, whole-split calibration (YOLO's far confidence)
 detector: gdino              # the labels not under overrides
 
 visibility:
@@ -170,9 +170,11 @@ overrides:
       miss_small: 0.45       #   ... and finds small instances more often
       full_area_px: 2500
     confidence:
-      correct: {mean: 0.90, far_mean: 0.60, std: 0.10}
-                             # assumption: YOLOv7 gives large near COCO objects 0.8-0.95 and
-                             #   far ones ~0.6; VLFM's 0.8 cut then keeps mostly near views
+      correct: {mean: 0.90, far_mean: 0.42, std: 0.10}
+                             # assumption: YOLOv7 gives large near COCO objects 0.8-0.95;
+                             #   far ones: calibrated (v3 step 2.2: 0.60 -> 0.42, the capped
+                             #   secant toward hm3d-like's VLFM-style SR); VLFM's 0.8 cut then
+                             #   keeps mostly near views
       confused: {mean: 0.10, std: 0.10}
                              # assumption: a weakly confusable look-alike mostly scores below
                              #   YOLO's output cut; strongly confusable ones are lifted
