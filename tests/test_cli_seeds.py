@@ -55,3 +55,14 @@ def test_every_command_that_loads_a_named_dataset_takes_dataset_seed() -> None:
         option = options(ALL[name]).get("--dataset-seed")
         assert option is not None, name
         assert (option.help or "").startswith("Dataset seed"), name
+
+
+def test_every_command_that_takes_a_dataset_seed_takes_the_benchmark_version() -> None:
+    # The same houses exist at every benchmark version; a command that can pick other
+    # houses must be able to pick the world they are built in.
+    with_dataset_seed = {name for name, c in ALL.items() if "--dataset-seed" in options(c)}
+    assert {"render", "bench", "robot eval", "kappa-precision"} <= with_dataset_seed
+    for name in with_dataset_seed:
+        option = options(ALL[name]).get("--benchmark-version")
+        assert option is not None, name
+        assert (option.help or "").startswith("Benchmark version"), name

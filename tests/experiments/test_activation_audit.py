@@ -13,6 +13,7 @@ import yaml
 from typer.testing import CliRunner
 
 from sernav.cli import app
+from sernav.config import DEFAULT_BENCHMARK_VERSION
 from sernav.episode.loop import AgentEnv, EpisodeHooks, run_episode
 from sernav.experiments.activation_audit import (
     ActivationAuditHook,
@@ -184,7 +185,19 @@ def test_the_report_writes_the_settings_summary_and_decisions(tmp_path: Path) ->
     write_audit(path, config, summary, ds)
     data = json.loads(path.read_text(encoding="utf-8"))
     # the layout of the --json file (its readers index these keys)
-    assert list(data) == ["dataset", "split", "noise", "relations", "seed", "summary", "decisions"]
+    assert list(data) == [
+        "dataset",
+        "split",
+        "dataset_seed",
+        "context_strength",
+        "benchmark_version",
+        "noise",
+        "relations",
+        "hypothesis_placement",
+        "seed",
+        "summary",
+        "decisions",
+    ]
     assert (data["dataset"], data["split"], data["noise"]) == ("hm3d-like", "val-mini", "gdino")
     assert (data["relations"], data["seed"]) == ("random:3", 4)
     assert data["summary"]["episodes"] == 2 and data["summary"]["decisions"] == 2
@@ -287,6 +300,9 @@ def test_activation_audit_command_writes_the_summary_and_decisions(tmp_path: Pat
     assert "against random null" in result.output and "against shuffled null" in result.output
     data = json.loads(out.read_text(encoding="utf-8"))
     assert data["relations"] == "random:3" and data["summary"]["episodes"] == 1
+    # the world and the reading the audit ran in
+    assert data["benchmark_version"] == DEFAULT_BENCHMARK_VERSION and data["dataset_seed"] is None
+    assert data["context_strength"] is None and data["hypothesis_placement"] == "at_context"
     assert len(data["decisions"]) == data["summary"]["decisions"]
     bad = CliRunner().invoke(app, [*args, "--relations", "random:x", "--json", str(out)])
     assert bad.exit_code == 2 and "random:SEED" in bad.output

@@ -3,10 +3,17 @@
 from __future__ import annotations
 
 import itertools
+import json
 import math
+from pathlib import Path
+from typing import Any
 
 import pytest
+import yaml
+from typer.testing import CliRunner
 
+import sernav.experiments.kappa as kappa_module
+from sernav.cli.app import app
 from sernav.experiments.kappa import (
     KAPPA_GRID,
     ClusterTrace,
@@ -41,3 +48,34 @@ def test_precision_rises_with_kappa_as_weak_false_clusters_drop_out() -> None:
     assert chosen_kappa(curve) == 2.0
     assert chosen_kappa(precision_curve([trace(0.5, False)], grid=(0.5, 1.0))) is None
     assert precision_curve([], grid=(1.0,))[0].precision is None
+
+
+@pytest.mark.slow
+def test_kappa_precision_runs_in_the_world_it_is_asked_for(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The houses and the noise profile are those of --benchmark-version; the report says so.
+    seen: list[int] = []
+    real = kappa_module.resolve_dataset
+
+    def recording(*args: Any, **kwargs: Any) -> Any:
+        seen.append(kwargs["benchmark_version"])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(kappa_module, "resolve_dataset", recording)
+    config = tmp_path / "eval.yaml"
+    config.write_text(
+        yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 60}}),
+        encoding="utf-8",
+    )
+    out = tmp_path / "kappa.json"
+    args = ["kappa-precision", "--split", "val-mini", "--episodes", "1", "--config", str(config)]
+    result = CliRunner().invoke(app, [*args, "--benchmark-version", "3", "--json", str(out)])
+    assert result.exit_code == 0, result.output
+    assert seen == [3, 3]  # one split per calibration agent
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert data["benchmark_version"] == 3 and data["episodes"] == 1
+    assert [p["kappa"] for p in data["curve"]] == list(KAPPA_GRID)
+    assert {c["agent"] for c in data["clusters"]} <= {"frontier", "vlfm"}
+    bad = CliRunner().invoke(app, [*args, "--benchmark-version", "4", "--json", str(out)])
+    assert bad.exit_code == 2 and "no such benchmark version" in bad.output

@@ -12,6 +12,7 @@ from rich.markup import escape
 from sernav.cli.choices import DATASET_HELP, NOISE_HELP, PICK_HELP, RELATIONS_HELP, SPLIT_HELP
 from sernav.cli.interrupt import command_outcome
 from sernav.cli.options import (
+    BenchmarkVersionOption,
     ContextStrengthOption,
     DatasetSeedOption,
     SeedOption,
@@ -19,6 +20,7 @@ from sernav.cli.options import (
     context_strength_value,
 )
 from sernav.cli.progress import EpisodeProgress
+from sernav.config import benchmark_version as checked_version
 from sernav.errors import ConfigError
 from sernav.experiments.activation_audit import run_audit, write_audit
 from sernav.experiments.config import EvalConfig, load_eval_config
@@ -42,6 +44,7 @@ def activation_audit_command(
     ] = None,
     dataset_seed: DatasetSeedOption = None,
     context_strength: ContextStrengthOption = None,
+    benchmark_version: BenchmarkVersionOption = None,
     seed: SeedOption = None,
 ) -> None:
     """Does activation move SER-Nav's frontier choice toward the goal?
@@ -75,6 +78,8 @@ def activation_audit_command(
         strength = context_strength_value(context_strength)
         if strength is not None:
             update["context_strength"] = strength
+        if benchmark_version is not None:
+            update["benchmark_version"] = checked_version(benchmark_version)
         if seed is not None:
             update["seed"] = seed
         cfg = base.model_copy(update=update)
@@ -128,6 +133,7 @@ def kappa_precision_command(
     dataset_seed: Annotated[
         int, typer.Option(help="Dataset seed of the calibration houses (the rule: 0).")
     ] = 0,
+    benchmark_version: BenchmarkVersionOption = None,
 ) -> None:
     """The scale kappa of sigma from the detector (docs/method.md, the rule fixed before
     the runs): runs nearest-frontier and VLFM-style, follows every object cluster they
@@ -138,7 +144,9 @@ def kappa_precision_command(
         if episodes is not None and episodes < 1:
             raise ConfigError(f"--episodes must be at least 1, got {episodes}")
         base = load_eval_config(config) if config is not None else EvalConfig()
-        title = f"kappa precision {dataset} {split} {noise}"
+        if benchmark_version is not None:
+            base = base.model_copy(update={"benchmark_version": checked_version(benchmark_version)})
+        title = f"kappa precision {dataset} {split} {noise} v{base.benchmark_version}"
         with EpisodeProgress(console, title) as bar:
             report = measure_kappa(
                 dataset,

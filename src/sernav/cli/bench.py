@@ -14,6 +14,7 @@ from rich.table import Table
 
 from sernav.cli.options import (
     AgentOption,
+    BenchmarkVersionOption,
     ConfigOption,
     DatasetOption,
     DatasetSeedOption,
@@ -50,6 +51,7 @@ def bench_command(
     pick: PickOption = None,
     config: ConfigOption = None,
     dataset_seed: DatasetSeedOption = None,
+    benchmark_version: BenchmarkVersionOption = None,
     seed: SeedOption = None,
     as_json: Annotated[
         bool, typer.Option("--json", help="Print the figures as JSON on stdout.")
@@ -69,6 +71,7 @@ def bench_command(
                 "episodes": episodes,
                 "pick": pick,
                 "dataset_seed": dataset_seed,
+                "benchmark_version": benchmark_version,
                 "seed": seed,
                 **agent_overrides(agent, variant, relations),
                 "perception.noise": noise,

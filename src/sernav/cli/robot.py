@@ -16,6 +16,7 @@ from sernav.cli.choices import VOCABULARY_HELP
 from sernav.cli.helptext import register
 from sernav.cli.options import (
     AgentOption,
+    BenchmarkVersionOption,
     ConfigOption,
     DatasetOption,
     DatasetSeedOption,
@@ -210,6 +211,7 @@ def robot_eval(
     out: Annotated[Path | None, typer.Option(help="Results folder (resumes if present).")] = None,
     config: ConfigOption = None,
     dataset_seed: DatasetSeedOption = None,
+    benchmark_version: BenchmarkVersionOption = None,
     seed: SeedOption = None,
     params: ParamsArg = None,
     realtime: Annotated[
@@ -235,6 +237,7 @@ def robot_eval(
         "episodes": episodes,
         "pick": pick,
         "dataset_seed": dataset_seed,
+        "benchmark_version": benchmark_version,
         "seed": seed,
         **agent_overrides(agent, variant, relations),
         "perception.noise": noise,

@@ -11,6 +11,7 @@ import typer
 from sernav.cli.choices import DATASET_HELP, NOISE_HELP, RELATIONS_HELP, SPLIT_HELP, VARIANT_HELP
 from sernav.cli.helptext import register
 from sernav.cli.options import (
+    BenchmarkVersionOption,
     DatasetSeedOption,
     EpisodeOption,
     SeedOption,
@@ -20,6 +21,7 @@ from sernav.cli.options import (
     notice,
 )
 from sernav.config import apply_overrides
+from sernav.config import benchmark_version as checked_version
 from sernav.episode.loop import AgentEnv, EpisodeHooks
 from sernav.errors import SernavError
 from sernav.experiments.config import EvalConfig
@@ -44,11 +46,14 @@ def render(
     episode: EpisodeOption = 0,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("out/render"),
     dataset_seed: DatasetSeedOption = None,
+    benchmark_version: BenchmarkVersionOption = None,
 ) -> None:
     """Write the start view (rgb, depth, semantic) and a top-down map of one episode."""
     try:
         check_writable(out)
-        data = resolve_dataset(dataset, split, seed=dataset_seed)
+        data = resolve_dataset(
+            dataset, split, seed=dataset_seed, benchmark_version=checked_version(benchmark_version)
+        )
         check_episode(episode, data, f"{dataset} {split}")
         env = ObjectNavEnv(data, notify=notice)
         obs = env.reset(episode_index=episode)
@@ -83,6 +88,7 @@ def viz_fields(
     noise: Annotated[str, typer.Option(help=NOISE_HELP)] = "gdino",
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("out/fields"),
     dataset_seed: DatasetSeedOption = None,
+    benchmark_version: BenchmarkVersionOption = None,
     seed: SeedOption = None,
 ) -> None:
     """Activation, inhibition and frontier scores of SER-Nav on the map at chosen steps."""
@@ -98,6 +104,7 @@ def viz_fields(
                 "agent.sernav.relations": relations,
                 "perception.noise": noise,
                 "dataset_seed": dataset_seed,
+                "benchmark_version": benchmark_version,
                 "seed": seed,
             },
         )

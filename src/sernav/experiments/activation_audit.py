@@ -460,8 +460,14 @@ class AuditReport:
 
     dataset: str
     split: str
+    #: The world: the dataset seed (None: the dataset's own), the context strength (None:
+    #: the dataset's own) and the benchmark version.
+    dataset_seed: int | None
+    context_strength: float | None
+    benchmark_version: int
     noise: str
     relations: str
+    hypothesis_placement: str
     seed: int
     summary: AuditSummary
     decisions: tuple[ActivationDecision, ...]
@@ -473,8 +479,12 @@ class AuditReport:
         return cls(
             dataset=config.dataset,
             split=config.split,
+            dataset_seed=config.dataset_seed,
+            context_strength=config.context_strength,
+            benchmark_version=config.benchmark_version,
             noise=config.perception.noise,
             relations=config.agent.sernav.relations,
+            hypothesis_placement=config.agent.sernav.decision.hypothesis_placement,
             seed=config.seed,
             summary=summary,
             decisions=tuple(decisions),
@@ -485,8 +495,12 @@ class AuditReport:
         return {
             "dataset": self.dataset,
             "split": self.split,
+            "dataset_seed": self.dataset_seed,
+            "context_strength": self.context_strength,
+            "benchmark_version": self.benchmark_version,
             "noise": self.noise,
             "relations": self.relations,
+            "hypothesis_placement": self.hypothesis_placement,
             "seed": self.seed,
             "summary": asdict(self.summary)
             | {

@@ -168,6 +168,7 @@ class KappaReport:
     split: str
     dataset_seed: int | None
     noise: str
+    benchmark_version: int
     theta: float
     episodes: int
     agents: tuple[str, ...]
@@ -194,7 +195,8 @@ def measure_kappa(
     progress: Callable[[int, int], None] | None = None,
 ) -> KappaReport:
     """Run the calibration agents on ``episodes`` spread episodes (all: None) in this
-    process, trace their clusters and apply the rule."""
+    process, trace their clusters and apply the rule. The world (benchmark version, context
+    strength) and the run seed are ``base``'s."""
     base = base if base is not None else EvalConfig()
     traces: list[ClusterTrace] = []
     chosen_count = 0
@@ -212,7 +214,13 @@ def measure_kappa(
                 "perception": PerceptionConfig(noise=noise),
             }
         )
-        data = resolve_dataset(cfg.dataset, cfg.split, seed=cfg.dataset_seed)
+        data = resolve_dataset(
+            cfg.dataset,
+            cfg.split,
+            seed=cfg.dataset_seed,
+            context_strength=cfg.context_strength,
+            benchmark_version=cfg.benchmark_version,
+        )
         split_data = ObjectNavDataset.load(data.root / data.split / f"{data.split}.json.gz")
         check_setup(cfg, split_data.vocabulary)
         relations = load_relations("default", split_data.vocabulary)
@@ -220,7 +228,12 @@ def measure_kappa(
 
         chosen = pick_episodes([e.scene_id for e in split_data.episodes], episodes, "spread")
         chosen_count = len(chosen)
-        perception = PerceptionSetup(cfg.perception, cfg.seed, models=cfg.perception.models)
+        perception = PerceptionSetup(
+            cfg.perception,
+            cfg.seed,
+            models=cfg.perception.models,
+            benchmark_version=cfg.benchmark_version,
+        )
         env = AgentEnv(ObjectNavEnv(split_data, config=cfg.env), perception)
         hook = ClusterTraceHook(agent_name, accepted)
         try:
@@ -252,6 +265,7 @@ def measure_kappa(
         split=split,
         dataset_seed=dataset_seed,
         noise=noise,
+        benchmark_version=base.benchmark_version,
         theta=THETA,
         episodes=chosen_count,
         agents=KAPPA_AGENTS,
