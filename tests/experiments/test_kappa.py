@@ -15,12 +15,15 @@ from typer.testing import CliRunner
 import sernav.experiments.kappa as kappa_module
 from sernav.cli.app import app
 from sernav.experiments.kappa import (
+    KAPPA_EPISODES_FILE,
     KAPPA_GRID,
     ClusterTrace,
+    KappaEpisode,
     chosen_kappa,
     precision_curve,
     rho_threshold,
 )
+from sernav.experiments.store import JsonlStore
 
 
 def trace(rho: float, true: bool, scene: str = "a") -> ClusterTrace:
@@ -68,14 +71,73 @@ def test_kappa_precision_runs_in_the_world_it_is_asked_for(
         yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 60}}),
         encoding="utf-8",
     )
-    out = tmp_path / "kappa.json"
+    out, store = tmp_path / "kappa.json", tmp_path / "store"
     args = ["kappa-precision", "--split", "val-mini", "--episodes", "1", "--config", str(config)]
-    result = CliRunner().invoke(app, [*args, "--benchmark-version", "3", "--json", str(out)])
+    args += ["--benchmark-version", "3", "--store", str(store)]
+    result = CliRunner().invoke(app, [*args, "--json", str(out)])
     assert result.exit_code == 0, result.output
     assert seen == [3, 3]  # one split per calibration agent
     data = json.loads(out.read_text(encoding="utf-8"))
     assert data["benchmark_version"] == 3 and data["episodes"] == 1
     assert [p["kappa"] for p in data["curve"]] == list(KAPPA_GRID)
     assert {c["agent"] for c in data["clusters"]} <= {"frontier", "vlfm"}
+    lines = (store / KAPPA_EPISODES_FILE).read_text(encoding="utf-8").splitlines()
+    assert [json.loads(line)["agent"] for line in lines] == ["frontier", "vlfm"]
+
+    # Resumed: every episode is in the store, so none runs, and the report is the same.
+    def no_episode(*args: Any, **kwargs: Any) -> Any:
+        raise AssertionError("an episode ran although the store holds it")
+
+    monkeypatch.setattr(kappa_module, "run_episode", no_episode)
+    again = tmp_path / "again.json"
+    result = CliRunner().invoke(app, [*args, "--json", str(again)])
+    assert result.exit_code == 0, result.output
+    assert json.loads(again.read_text(encoding="utf-8")) == data
+    # The store holds another run's clusters: refused, naming the setting.
+    other = CliRunner().invoke(app, [*args, "--noise", "gdino", "--json", str(again)])
+    assert other.exit_code == 2, other.output
+    assert "different run configuration" in other.output and "noise" in other.output
     bad = CliRunner().invoke(app, [*args, "--benchmark-version", "4", "--json", str(out)])
     assert bad.exit_code == 2 and "no such benchmark version" in bad.output
+
+
+def test_a_stored_episode_reads_back_as_written() -> None:
+    episode = KappaEpisode(
+        "vlfm",
+        "e1",
+        "s1",
+        (
+            ClusterTrace("vlfm", "e1", "s1", 3, 0.91, True),
+            ClusterTrace("vlfm", "e1", "s1", 7, 0.2, False),
+        ),
+    )
+    data = json.loads(json.dumps(episode.to_json()))
+    assert data["key"] == "vlfm/e1" and KappaEpisode.from_json(data) == episode
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"clusters": [[3, 0.9]]}, "a cluster must be"),
+        ({"clusters": [[3, "0.9", True]]}, "a cluster must be"),
+        ({"agent": 1}, "must be strings"),
+        ({"key": "frontier/e1"}, "key must be"),
+    ],
+)
+def test_a_line_that_is_not_a_stored_episode_says_why(
+    change: dict[str, object], message: str
+) -> None:
+    data = KappaEpisode("vlfm", "e1", "s1", ()).to_json() | change
+    with pytest.raises(ValueError, match=message):
+        KappaEpisode.from_json(data)
+
+
+def test_a_torn_last_line_is_dropped_and_its_episode_runs_again(tmp_path: Path) -> None:
+    path = tmp_path / KAPPA_EPISODES_FILE
+    whole = json.dumps(KappaEpisode("vlfm", "e1", "s1", ()).to_json())
+    path.write_text(whole + "\n" + whole[:20], encoding="utf-8")
+    problems: list[str] = []
+    store = JsonlStore(path, KappaEpisode.from_json, problems.append)
+    assert "vlfm/e1" in store and len(store) == 1
+    assert len(problems) == 1 and "incomplete last line" in problems[0]
+    assert path.read_text(encoding="utf-8") == whole + "\n"

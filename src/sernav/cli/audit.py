@@ -18,6 +18,7 @@ from sernav.cli.options import (
     SeedOption,
     console,
     context_strength_value,
+    notice,
 )
 from sernav.cli.progress import EpisodeProgress
 from sernav.config import benchmark_version as checked_version
@@ -134,13 +135,25 @@ def kappa_precision_command(
         int, typer.Option(help="Dataset seed of the calibration houses (the rule: 0).")
     ] = 0,
     benchmark_version: BenchmarkVersionOption = None,
+    store: Annotated[
+        Path | None,
+        typer.Option(
+            help="Keep every episode's clusters in this folder as it finishes: a stopped "
+            "run resumes there, and a larger --episodes adds only the missing episodes."
+        ),
+    ] = None,
 ) -> None:
     """The scale kappa of sigma from the detector (docs/method.md, the rule fixed before
     the runs): runs nearest-frontier and VLFM-style, follows every object cluster they
     build, and prints the precision (share of true targets, ground truth) of the clusters
     whose h^c reaches theta = 0.45 for kappa = 0.50, 0.55, ..., 3.00, and the smallest kappa
     with precision >= 0.9. SER-Nav is never run."""
-    with command_outcome("interrupted"):
+    with command_outcome(
+        "interrupted: rerun the same command to resume"
+        if store is not None
+        else "interrupted (nothing kept: --store keeps each episode's clusters)",
+        saved="every episode finished before is kept in the store",
+    ):
         if episodes is not None and episodes < 1:
             raise ConfigError(f"--episodes must be at least 1, got {episodes}")
         base = load_eval_config(config) if config is not None else EvalConfig()
@@ -155,6 +168,8 @@ def kappa_precision_command(
                 noise=noise,
                 episodes=episodes,
                 base=base,
+                store=store,
+                notify=notice,
                 progress=bar.episodes,
             )
         write_kappa_report(json_path, report)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import functools
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -28,10 +28,11 @@ import numpy as np
 from sernav.episode.loop import AgentEnv, EpisodeHooks, run_episode
 from sernav.experiments.config import EvalConfig, PerceptionConfig
 from sernav.experiments.harness.bootstrap import cluster_bootstrap_mean
+from sernav.experiments.lock import folder_lock
 from sernav.experiments.perception_setup import PerceptionSetup
-from sernav.experiments.preflight import check_setup
+from sernav.experiments.preflight import RUN_FILE, check_identity, check_setup
 from sernav.experiments.selection import pick_episodes
-from sernav.experiments.store import write_text_atomic
+from sernav.experiments.store import JsonlStore, write_text_atomic
 from sernav.geometry import episode_to_plan
 from sernav.policy.config import AgentConfig
 from sernav.policy.core.agent import Agent
@@ -143,21 +144,25 @@ class ClusterTraceHook(EpisodeHooks):
             if best_label in self._labels:
                 self._rho[cid] = max(self._rho.get(cid, 0.0), best)
 
-    def finish(self, env: AgentEnv) -> None:
-        """Classify the episode's clusters (call after the episode, before the next)."""
+    def finish(self, env: AgentEnv) -> tuple[ClusterTrace, ...]:
+        """Classify the episode's clusters (call after the episode, before the next); they
+        are added to :attr:`traces` and returned."""
         sim = env.unwrapped
         start = sim.start_state
         start_xz = (float(start.position[0]), float(start.position[2]))
         goals = [(g.position[0], g.position[2], g.radius) for g in sim.goals]
         episode = env.current_episode
+        found: list[ClusterTrace] = []
         for cid, rho in sorted(self._rho.items()):
             x, z = episode_to_plan(self._xy[cid], start_xz, start.yaw)
             true = any(
                 math.hypot(x - gx, z - gz) <= r + TRUE_TARGET_MARGIN_M for gx, gz, r in goals
             )
-            self.traces.append(
+            found.append(
                 ClusterTrace(self.agent_name, episode.episode_id, episode.scene_id, cid, rho, true)
             )
+        self.traces.extend(found)
+        return tuple(found)
 
 
 @dataclass(frozen=True)
@@ -184,6 +189,71 @@ class KappaReport:
         return asdict(self)
 
 
+#: The store's file of per-episode cluster traces (``--store DIR``).
+KAPPA_EPISODES_FILE = "clusters.jsonl"
+
+
+@dataclass(frozen=True)
+class KappaEpisode:
+    """One episode of one calibration agent with its clusters' traces: a line of the
+    store, so that a stopped measurement resumes where it stopped."""
+
+    agent: str
+    episode_id: str
+    scene_id: str
+    clusters: tuple[ClusterTrace, ...]
+
+    @property
+    def key(self) -> str:
+        return f"{self.agent}/{self.episode_id}"
+
+    @property
+    def ok(self) -> bool:
+        return True  # an episode that raised is never written
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "key": self.key,
+            "agent": self.agent,
+            "episode_id": self.episode_id,
+            "scene_id": self.scene_id,
+            "clusters": [[c.cluster_id, c.max_target_rho, c.true_target] for c in self.clusters],
+        }
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, object]) -> KappaEpisode:
+        """ValueError saying what is wrong with a line that is not one."""
+        agent, episode_id, scene_id = (
+            data.get("agent"),
+            data.get("episode_id"),
+            data.get("scene_id"),
+        )
+        rows = data.get("clusters")
+        if not (
+            isinstance(agent, str) and isinstance(episode_id, str) and isinstance(scene_id, str)
+        ):
+            raise ValueError("agent, episode_id and scene_id must be strings")
+        if not isinstance(rows, list):
+            raise ValueError("clusters must be a list")
+        clusters: list[ClusterTrace] = []
+        for row in rows:
+            if not (
+                isinstance(row, list)
+                and len(row) == 3
+                and isinstance(row[0], int)
+                and isinstance(row[1], int | float)
+                and isinstance(row[2], bool)
+            ):
+                raise ValueError(f"a cluster must be [id, rho, true_target], got {row!r}")
+            clusters.append(
+                ClusterTrace(agent, episode_id, scene_id, row[0], float(row[1]), row[2])
+            )
+        episode = cls(agent, episode_id, scene_id, tuple(clusters))
+        if data.get("key") != episode.key:
+            raise ValueError(f"key must be {episode.key!r}")
+        return episode
+
+
 def measure_kappa(
     dataset: str,
     *,
@@ -192,28 +262,60 @@ def measure_kappa(
     noise: str = "yolo+gdino",
     episodes: int | None = None,
     base: EvalConfig | None = None,
+    store: Path | None = None,
+    notify: Callable[[str], None] | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> KappaReport:
     """Run the calibration agents on ``episodes`` spread episodes (all: None) in this
     process, trace their clusters and apply the rule. The world (benchmark version, context
-    strength) and the run seed are ``base``'s."""
+    strength) and the run seed are ``base``'s.
+
+    ``store``: a folder that keeps every episode's traces as it finishes (one owner at a
+    time, its settings checked against this run's), so that a stopped run resumes and a
+    larger ``episodes`` adds only the missing episodes; ``notify`` hears of lines it had to
+    drop."""
     base = base if base is not None else EvalConfig()
-    traces: list[ClusterTrace] = []
-    chosen_count = 0
-    total = len(KAPPA_AGENTS)
-    for n, agent_name in enumerate(KAPPA_AGENTS):
-        cfg = base.model_copy(
+    configs = [
+        base.model_copy(
             update={
                 "dataset": dataset,
                 "split": split,
                 "dataset_seed": dataset_seed,
                 "episodes": episodes,
-                "agent": base.agent.model_copy(update={"name": agent_name})
-                if base.agent.name == agent_name
-                else AgentConfig(name=agent_name),
+                "agent": base.agent.model_copy(update={"name": name})
+                if base.agent.name == name
+                else AgentConfig(name=name),
                 "perception": PerceptionConfig(noise=noise),
             }
         )
+        for name in KAPPA_AGENTS
+    ]
+    if store is None:
+        traces, count = _trace_clusters(configs, None, progress)
+    else:
+        with folder_lock(store):
+            identity = {
+                "tool": "sernav kappa-precision",
+                "agents": {cfg.agent.name: cfg.run_identity() for cfg in configs},
+            }
+            check_identity(store, identity)
+            kept = JsonlStore(store / KAPPA_EPISODES_FILE, KappaEpisode.from_json, notify)
+            if not (store / RUN_FILE).is_file():
+                write_text_atomic(store / RUN_FILE, json.dumps({"identity": identity}, indent=2))
+            traces, count = _trace_clusters(configs, kept, progress)
+    return _report(configs[0], traces, count)
+
+
+def _trace_clusters(
+    configs: Sequence[EvalConfig],
+    kept: JsonlStore[KappaEpisode] | None,
+    progress: Callable[[int, int], None] | None,
+) -> tuple[list[ClusterTrace], int]:
+    """Every cluster trace of each config's agent on its spread episodes (from ``kept``
+    where it holds them), in episode order, and the number of episodes per agent."""
+    traces: list[ClusterTrace] = []
+    count = 0
+    for n, cfg in enumerate(configs):
         data = resolve_dataset(
             cfg.dataset,
             cfg.split,
@@ -225,31 +327,53 @@ def measure_kappa(
         check_setup(cfg, split_data.vocabulary)
         relations = load_relations("default", split_data.vocabulary)
         accepted = functools.partial(_accepted_labels, relations)
+        chosen = pick_episodes([e.scene_id for e in split_data.episodes], cfg.episodes, "spread")
+        count = len(chosen)
+        total = len(configs) * count
 
-        chosen = pick_episodes([e.scene_id for e in split_data.episodes], episodes, "spread")
-        chosen_count = len(chosen)
-        perception = PerceptionSetup(
-            cfg.perception,
-            cfg.seed,
-            models=cfg.perception.models,
-            benchmark_version=cfg.benchmark_version,
-        )
-        env = AgentEnv(ObjectNavEnv(split_data, config=cfg.env), perception)
-        hook = ClusterTraceHook(agent_name, accepted)
-        try:
-            for done, index in enumerate(chosen):
-                if progress is not None:
-                    progress(n * len(chosen) + done, total * len(chosen))
-                agent = build_agent(
-                    cfg.agent, perception.bundle, cfg.env.sensor_spec(), split_data.vocabulary
-                )
-                run_episode(env, agent, index, [hook])
-                hook.finish(env)
-        finally:
-            env.close()
-        traces.extend(hook.traces)
+        done: dict[int, KappaEpisode] = {}
+        if kept is not None:
+            for index in chosen:
+                record = kept.get(f"{cfg.agent.name}/{split_data.episodes[index].episode_id}")
+                if record is not None:
+                    done[index] = record
+        pending = [i for i in chosen if i not in done]
+        if pending:
+            perception = PerceptionSetup(
+                cfg.perception,
+                cfg.seed,
+                models=cfg.perception.models,
+                benchmark_version=cfg.benchmark_version,
+            )
+            env = AgentEnv(ObjectNavEnv(split_data, config=cfg.env), perception)
+            hook = ClusterTraceHook(cfg.agent.name, accepted)
+            try:
+                for index in pending:
+                    if progress is not None:
+                        progress(n * count + len(done), total)
+                    agent = build_agent(
+                        cfg.agent, perception.bundle, cfg.env.sensor_spec(), split_data.vocabulary
+                    )
+                    run_episode(env, agent, index, [hook])
+                    episode = split_data.episodes[index]
+                    record = KappaEpisode(
+                        cfg.agent.name, episode.episode_id, episode.scene_id, hook.finish(env)
+                    )
+                    if kept is not None:
+                        kept.append(record)
+                    done[index] = record
+            finally:
+                env.close()
+        for index in chosen:
+            traces.extend(done[index].clusters)
     if progress is not None:
-        progress(total * chosen_count, total * chosen_count)
+        progress(len(configs) * count, len(configs) * count)
+    return traces, count
+
+
+def _report(cfg: EvalConfig, traces: list[ClusterTrace], count: int) -> KappaReport:
+    """The rule applied to ``traces``: the curve, the chosen kappa and its precision with
+    a house-level interval."""
     curve = precision_curve(traces)
     kappa = chosen_kappa(curve)
     precision = low = high = None
@@ -261,13 +385,13 @@ def measure_kappa(
         )
         precision, low, high = est.mean, est.low, est.high
     return KappaReport(
-        dataset=dataset,
-        split=split,
-        dataset_seed=dataset_seed,
-        noise=noise,
-        benchmark_version=base.benchmark_version,
+        dataset=cfg.dataset,
+        split=cfg.split,
+        dataset_seed=cfg.dataset_seed,
+        noise=cfg.perception.noise,
+        benchmark_version=cfg.benchmark_version,
         theta=THETA,
-        episodes=chosen_count,
+        episodes=count,
         agents=KAPPA_AGENTS,
         curve=tuple(curve),
         chosen_kappa=kappa,
@@ -287,6 +411,7 @@ __all__ = [
     "KAPPA_GRID",
     "ClusterTrace",
     "ClusterTraceHook",
+    "KappaEpisode",
     "KappaReport",
     "PrecisionPoint",
     "chosen_kappa",

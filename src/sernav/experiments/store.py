@@ -25,8 +25,9 @@ import contextlib
 import errno
 import json
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
+from typing import Any, Generic, Protocol, TypeVar
 
 from sernav.episode.records import EpisodeRecord
 from sernav.errors import SernavError
@@ -55,8 +56,25 @@ def write_text_atomic(path: Path, text: str, *, parents: bool = False) -> None:
         raise ResultsWriteError(f"{path}: cannot write it ({_reason(exc)})") from exc
 
 
-class ResultsStore:
-    """Append-only JSONL store of episode records keyed by ``record.key``.
+class StoreRecord(Protocol):
+    """What a :class:`JsonlStore` holds: a keyed record that says whether it is finished
+    and writes itself as a JSON object."""
+
+    @property
+    def key(self) -> str: ...
+
+    @property
+    def ok(self) -> bool: ...
+
+    def to_json(self) -> dict[str, Any]: ...
+
+
+R = TypeVar("R", bound=StoreRecord)
+
+
+class JsonlStore(Generic[R]):
+    """Append-only JSONL store of records keyed by ``record.key``; ``parse`` reads one
+    record from its JSON object (ValueError saying what is wrong).
 
     ``notify`` receives one line per problem found on opening (a malformed line, a torn
     last line); they are also kept in :attr:`problems`. ``read_only``: never write the
@@ -66,18 +84,20 @@ class ResultsStore:
     def __init__(
         self,
         path: Path,
+        parse: Callable[[Mapping[str, Any]], R],
         notify: Callable[[str], None] | None = None,
         *,
         read_only: bool = False,
     ) -> None:
         self.path = Path(path)
         self.problems: list[str] = []
+        self._from_json = parse
         self._notify = notify
         self.read_only = read_only
         if not read_only:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self._repair_tail()
-        self._records: dict[str, EpisodeRecord] = {}
+        self._records: dict[str, R] = {}
         for rec in self._read():
             previous = self._records.get(rec.key)
             if previous is not None and previous.ok and not rec.ok:
@@ -96,7 +116,7 @@ class ResultsStore:
         data = self.path.read_bytes()
         if data and not data.endswith(b"\n"):
             cut = data.rfind(b"\n") + 1
-            if _complete(data[cut:]):
+            if self._complete(data[cut:]):
                 # A whole record whose newline was not written: keep it, end its line.
                 with self.path.open("ab") as f:
                     f.write(b"\n")
@@ -109,7 +129,7 @@ class ResultsStore:
                 "stopped while writing it); its episode runs again"
             )
 
-    def _read(self) -> Iterator[EpisodeRecord]:
+    def _read(self) -> Iterator[R]:
         if not self.path.exists():
             return
         again = "skipped" if self.read_only else "its episode runs again"
@@ -120,7 +140,7 @@ class ResultsStore:
                 if not line:
                     continue
                 try:
-                    yield _parse(line)
+                    yield self._parse(line)
                 except ValueError as exc:
                     if torn and self.read_only:
                         self._problem(
@@ -142,14 +162,14 @@ class ResultsStore:
         """Keys of every record held, finished or errored."""
         return set(self._records)
 
-    def get(self, key: str) -> EpisodeRecord | None:
+    def get(self, key: str) -> R | None:
         return self._records.get(key)
 
-    def records(self) -> list[EpisodeRecord]:
+    def records(self) -> list[R]:
         """The latest record of every key, finished or errored."""
         return list(self._records.values())
 
-    def append(self, record: EpisodeRecord) -> None:
+    def append(self, record: R) -> None:
         """Add ``record`` as one line, on disk before this returns; ResultsWriteError (the
         file as it was) if it cannot be written."""
         if self.read_only:
@@ -187,27 +207,38 @@ class ResultsStore:
             f"{self.path}: cannot save the record of episode {key} ({_reason(exc)})"
         )
 
+    def _complete(self, tail: bytes) -> bool:
+        """Whether ``tail`` (a last line without its newline) is a whole, valid record."""
+        try:
+            self._parse(tail.decode("utf-8"))
+        except (UnicodeDecodeError, ValueError):
+            return False
+        return True
 
-def _complete(tail: bytes) -> bool:
-    """Whether ``tail`` (a last line without its newline) is a whole, valid record."""
-    try:
-        _parse(tail.decode("utf-8"))
-    except (UnicodeDecodeError, ValueError):
-        return False
-    return True
+    def _parse(self, line: str) -> R:
+        """One line of the store; ValueError saying what is wrong with it."""
+        try:
+            data = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"not a JSON record ({exc.msg})") from None
+        if not isinstance(data, dict):
+            raise ValueError("not a JSON object")
+        try:
+            return self._from_json(data)
+        except ValueError as exc:
+            key = data.get("key")
+            which = f"record {key!r}" if isinstance(key, str) else "record"
+            raise ValueError(f"malformed {which}: {exc}") from None
 
 
-def _parse(line: str) -> EpisodeRecord:
-    """One line of the store; ValueError saying what is wrong with it."""
-    try:
-        data = json.loads(line)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"not a JSON record ({exc.msg})") from None
-    if not isinstance(data, dict):
-        raise ValueError("not a JSON object")
-    try:
-        return EpisodeRecord.from_json(data)
-    except ValueError as exc:
-        key = data.get("key")
-        which = f"record {key!r}" if isinstance(key, str) else "record"
-        raise ValueError(f"malformed {which}: {exc}") from None
+class ResultsStore(JsonlStore[EpisodeRecord]):
+    """The store of episode records (``episodes.jsonl``, the harness's ``results.jsonl``)."""
+
+    def __init__(
+        self,
+        path: Path,
+        notify: Callable[[str], None] | None = None,
+        *,
+        read_only: bool = False,
+    ) -> None:
+        super().__init__(path, EpisodeRecord.from_json, notify, read_only=read_only)
