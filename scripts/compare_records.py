@@ -10,7 +10,8 @@ then compare:
 
 ``capture`` runs ``sernav eval`` once per agent configuration and noise (``--workers 2``, no
 pictures) into ``OUT/<noise>/<agent>-<variant>/`` (``--noise`` picks the noises,
-``--episodes N`` N spread episodes, ``--config AGENT-VARIANT`` only those configurations);
+``--episodes N`` N spread episodes, ``--config AGENT-VARIANT`` only those configurations,
+``--benchmark-version N`` that benchmark version);
 ``compare`` reads every ``episodes.jsonl`` of the configurations BEFORE holds and
 exits non-zero, naming the first differing field, unless every record matches exactly
 outside the timing fields (``seconds``, ``decision_ms``).
@@ -48,6 +49,7 @@ def capture(
     episodes: int | None,
     noises: list[str],
     configs: tuple[tuple[str, str], ...] = CONFIGS,
+    benchmark_version: int | None = None,
 ) -> None:
     for noise in noises:
         for agent, variant in configs:
@@ -56,6 +58,8 @@ def capture(
                 cmd += ["--variant", variant]
             if episodes is not None:
                 cmd += ["--episodes", str(episodes), "--pick", "spread"]
+            if benchmark_version is not None:
+                cmd += ["--benchmark-version", str(benchmark_version)]
             cmd += [
                 "--workers",
                 str(workers),
@@ -138,6 +142,13 @@ def main() -> int:
         default=None,
         help="only this agent configuration (repeatable; default: every one)",
     )
+    cap.add_argument(
+        "--benchmark-version",
+        type=int,
+        default=None,
+        help="run this benchmark version (default: the code's default); e.g. 2 to check "
+        "that version 2's records are unchanged after the default moved",
+    )
     cmp = sub.add_parser("compare", help="compare two captures")
     cmp.add_argument("before", type=Path)
     cmp.add_argument("after", type=Path)
@@ -159,7 +170,15 @@ def main() -> int:
             (a, v) for a, v in CONFIGS if args.config is None or config_name(a, v) in args.config
         )
         noises = args.noise or list(NOISES)
-        capture(args.out, args.sernav, args.workers, args.episodes, noises, chosen)
+        capture(
+            args.out,
+            args.sernav,
+            args.workers,
+            args.episodes,
+            noises,
+            chosen,
+            args.benchmark_version,
+        )
         return 0
     return compare(args.before, args.after, args.subset, tuple(args.ignore))
 
