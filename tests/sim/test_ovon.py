@@ -18,6 +18,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
+import sernav.sim.ovon as ovon_module
 from sernav.cli import app
 from sernav.errors import ConfigError
 from sernav.sim.catalog import load_catalog
@@ -26,6 +27,7 @@ from sernav.sim.env import ObjectNavEnv
 from sernav.sim.factory import resolve_dataset
 from sernav.sim.ovon import (
     CONFIG_FILE,
+    OVON_BENCHMARK_VERSION,
     OvonDatasetConfig,
     OvonSplitConfig,
     build_ovon_split,
@@ -259,3 +261,23 @@ def test_cli_builds_a_seeded_split_with_its_manifest(tmp_path: Path):
     stats = CliRunner().invoke(app, ["dataset", "stats", str(split / "val-unseen-mini.json.gz")])
     assert stats.exit_code == 2 and "Traceback" not in stats.output
     assert "missing" in stats.stderr and gone.name in stats.stderr
+
+
+def test_ovon_houses_are_version_2s_whatever_the_default_version(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # Its houses and its calibration check are version 2's: a change of the default
+    # benchmark version must not move the open-vocabulary world.
+    asked: list[object] = []
+    real = ovon_module.load_dataset_config
+
+    def recording(name: str, *args: object) -> object:
+        asked.append(args)
+        return real(name, *args)
+
+    monkeypatch.setattr(ovon_module, "load_dataset_config", recording)
+    houses = ovon_module.houses_config(load_ovon_config("ovon-like"))
+    assert asked == [(OVON_BENCHMARK_VERSION,)] and OVON_BENCHMARK_VERSION == 2
+    assert houses == load_dataset_config("hm3d-like", 2).config
+    with pytest.raises(ConfigError, match="has no benchmark version 3"):
+        resolve_dataset("ovon-like", "val-unseen", benchmark_version=3)

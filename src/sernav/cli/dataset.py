@@ -39,6 +39,7 @@ from sernav.sim.dataset import (
 from sernav.sim.factory import resolve_dataset
 from sernav.sim.generator.context import context_level_name
 from sernav.sim.ovon import (
+    OVON_BENCHMARK_VERSION,
     build_ovon_split,
     cached_ovon_split,
     is_ovon_dataset,
@@ -70,7 +71,7 @@ def dataset_build(
         if is_ovon_dataset(dataset):
             if strength is not None:
                 raise ConfigError(f"{dataset}: --context-strength needs generated houses")
-            if benchmark_version is not None and version != 2:
+            if benchmark_version is not None and version != OVON_BENCHMARK_VERSION:
                 raise ConfigError(f"{dataset}: has no benchmark version {version}")
             build_ovon(dataset, split, out, force, dataset_seed)
             return

@@ -18,7 +18,13 @@ from sernav.sim.dataset import (
 )
 from sernav.sim.env import EnvConfig, ObjectNavEnv
 from sernav.sim.manifest import adopt_cached
-from sernav.sim.ovon import cached_ovon_split, is_ovon_dataset, is_ovon_split_file, load_ovon_split
+from sernav.sim.ovon import (
+    OVON_BENCHMARK_VERSION,
+    cached_ovon_split,
+    is_ovon_dataset,
+    is_ovon_split_file,
+    load_ovon_split,
+)
 
 
 def default_cache_dir() -> Path:
@@ -53,10 +59,10 @@ def resolve_dataset(
         is_ovon_dataset(text) or text.endswith((".json.gz", ".json"))
     ):
         raise ConfigError(f"{text}: --context-strength needs a dataset that generates houses")
-    if is_ovon_dataset(text) and benchmark_version != DEFAULT_BENCHMARK_VERSION:
+    if is_ovon_dataset(text) and benchmark_version != OVON_BENCHMARK_VERSION:
         raise ConfigError(
             f"{text}: has no benchmark version {benchmark_version} "
-            f"(its houses are hm3d-like's of version {DEFAULT_BENCHMARK_VERSION})"
+            f"(its houses are hm3d-like's of version {OVON_BENCHMARK_VERSION})"
         )
     if is_ovon_dataset(text) or (text.endswith(".json.gz") and is_ovon_split_file(Path(text))):
         return _resolve_ovon(text, split, seed, cache_dir, progress, check)

@@ -39,13 +39,19 @@ import shutil
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Final, Literal
 
 import numpy as np
 import yaml
 from pydantic import Field
 
-from sernav.config import StrictModel, package_data_path, read_yaml, validate_model
+from sernav.config import (
+    BenchmarkVersion,
+    StrictModel,
+    package_data_path,
+    read_yaml,
+    validate_model,
+)
 from sernav.errors import ConfigError
 from sernav.sim.catalog import Catalog, load_catalog
 from sernav.sim.dataset import (
@@ -84,6 +90,9 @@ OVON_BUILDER_VERSION = "sernav-ovon-v2"
 #: habitat's registry name of OVON's dataset class (ovon/dataset/ovon_dataset.py).
 OVON_DATASET_TYPE = "OVON-v1"
 CONFIG_FILE = "ovon-dataset.yaml"
+#: ovon-like exists at one benchmark version, whatever the default is: its houses are
+#: hm3d-like's of version 2 and its calibration check (docs/perception.md) ran there.
+OVON_BENCHMARK_VERSION: Final[BenchmarkVersion] = 2
 
 
 class OvonSplitConfig(StrictModel):
@@ -183,8 +192,8 @@ def ovon_goal_to_json(goal: ObjectGoal, phrase: str) -> dict[str, Any]:
 
 def houses_config(cfg: OvonDatasetConfig, seed: int | None = None) -> DatasetConfig:
     """The ObjectNav dataset config whose houses and seed the split uses (``seed``
-    replaces that dataset's seed; None: kept)."""
-    return with_seed(load_dataset_config(cfg.houses_from), seed).config
+    replaces that dataset's seed; None: kept), at :data:`OVON_BENCHMARK_VERSION`."""
+    return with_seed(load_dataset_config(cfg.houses_from, OVON_BENCHMARK_VERSION), seed).config
 
 
 def build_ovon_split(
