@@ -3,21 +3,26 @@ on hm3d-like val-mini that changes nothing about the episode."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 import yaml
 from typer.testing import CliRunner
 
+import sernav.experiments.activation_audit as audit_module
 from sernav.cli import app
 from sernav.config import DEFAULT_BENCHMARK_VERSION
 from sernav.episode.loop import AgentEnv, EpisodeHooks, run_episode
 from sernav.experiments.activation_audit import (
+    AUDIT_EPISODES_FILE,
     ActivationAuditHook,
     ActivationDecision,
+    AuditEpisode,
     AuditReport,
     informative_share,
     null_picks,
@@ -306,3 +311,45 @@ def test_activation_audit_command_writes_the_summary_and_decisions(tmp_path: Pat
     assert len(data["decisions"]) == data["summary"]["decisions"]
     bad = CliRunner().invoke(app, [*args, "--relations", "random:x", "--json", str(out)])
     assert bad.exit_code == 2 and "random:SEED" in bad.output
+
+
+@pytest.mark.slow
+def test_an_audit_with_a_store_resumes_without_running_an_episode_again(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    config = tmp_path / "eval.yaml"
+    config.write_text(
+        yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 60}}),
+        encoding="utf-8",
+    )
+    store = tmp_path / "store"
+    args = ["activation-audit", "--split", "val-mini", "--episodes", "1", "--config", str(config)]
+    args += ["--store", str(store)]
+    first, again = tmp_path / "first.json", tmp_path / "again.json"
+    result = CliRunner().invoke(app, [*args, "--json", str(first)])
+    assert result.exit_code == 0, result.output
+    assert len((store / AUDIT_EPISODES_FILE).read_text(encoding="utf-8").splitlines()) == 1
+
+    def no_episode(*args: Any, **kwargs: Any) -> Any:
+        raise AssertionError("an episode ran although the store holds it")
+
+    monkeypatch.setattr(audit_module, "run_episode", no_episode)
+    result = CliRunner().invoke(app, [*args, "--json", str(again)])
+    assert result.exit_code == 0, result.output
+    assert json.loads(again.read_text(encoding="utf-8")) == json.loads(
+        first.read_text(encoding="utf-8")
+    )
+    other = CliRunner().invoke(app, [*args, "--relations", "random:3", "--json", str(again)])
+    assert other.exit_code == 2 and "different run configuration" in other.output
+
+
+def test_a_stored_audit_episode_reads_back_as_written() -> None:
+    unreachable = ActivationDecision("e1", "s1", 4, 3, 0, 1, 2.5, math.inf, 0, 2.5, 1, math.inf)
+    episode = AuditEpisode("e1", (unreachable, dataclasses.replace(unreachable, step=9)))
+    line = json.dumps(episode.to_json(), allow_nan=False)  # the store refuses NaN / inf
+    assert AuditEpisode.from_json(json.loads(line)) == episode
+    data = episode.to_json() | {"decisions": [{"episode_id": "e1"}]}
+    with pytest.raises(ValueError, match="lacks 'scene_id'"):
+        AuditEpisode.from_json(data)
+    with pytest.raises(ValueError, match="another episode"):
+        AuditEpisode.from_json(AuditEpisode("e2", episode.decisions).to_json())

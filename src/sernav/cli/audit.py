@@ -47,6 +47,13 @@ def activation_audit_command(
     context_strength: ContextStrengthOption = None,
     benchmark_version: BenchmarkVersionOption = None,
     seed: SeedOption = None,
+    store: Annotated[
+        Path | None,
+        typer.Option(
+            help="Keep every episode's decisions in this folder as it finishes: a stopped "
+            "audit resumes there, and a larger --episodes adds only the missing episodes."
+        ),
+    ] = None,
 ) -> None:
     """Does activation move SER-Nav's frontier choice toward the goal?
 
@@ -57,7 +64,12 @@ def activation_audit_command(
     shuffled-activation pick) and the paired excess over each, for all changed decisions
     and split by whether most of the pick's activation came from context within R of a
     goal (docs/experiments.md)."""
-    with command_outcome("interrupted"):
+    with command_outcome(
+        "interrupted: rerun the same command to resume"
+        if store is not None
+        else "interrupted (nothing kept: --store keeps each episode's decisions)",
+        saved="every episode finished before is kept in the store",
+    ):
         if pick not in ("first", "spread"):
             raise ConfigError(f"--pick must be 'first' or 'spread', got {pick!r}")
         if episodes < 1:
@@ -87,7 +99,11 @@ def activation_audit_command(
         title = f"activation audit {dataset} {split} {noise} relations {relations}"
         with EpisodeProgress(console, title) as bar:
             summary, decisions = run_audit(
-                cfg, "first" if pick == "first" else "spread", progress=bar.episodes
+                cfg,
+                "first" if pick == "first" else "spread",
+                progress=bar.episodes,
+                store=store,
+                notify=notice,
             )
         write_audit(json_path, cfg, summary, decisions)
 

@@ -35,8 +35,8 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Literal
 
@@ -50,11 +50,12 @@ from sernav.experiments.harness.bootstrap import (
     paired_difference,
     stable_seed,
 )
+from sernav.experiments.lock import folder_lock
 from sernav.experiments.oracle import GoalOracleHook
 from sernav.experiments.perception_setup import PerceptionSetup
-from sernav.experiments.preflight import check_setup
+from sernav.experiments.preflight import RUN_FILE, check_identity, check_setup
 from sernav.experiments.selection import Pick, pick_episodes
-from sernav.experiments.store import write_text_atomic
+from sernav.experiments.store import JsonlStore, write_text_atomic
 from sernav.geometry import episode_to_plan
 from sernav.policy.core.agent import Agent
 from sernav.policy.core.telemetry import FieldSource, FrontierScores, ScoredFrontiers
@@ -412,15 +413,115 @@ def summarize(decisions: Sequence[ActivationDecision], episodes: int, seed: int)
     )
 
 
+#: The store's file of per-episode decisions (``--store DIR``).
+AUDIT_EPISODES_FILE = "decisions.jsonl"
+
+
+def _decision_json(decision: ActivationDecision) -> dict[str, object]:
+    """A decision as JSON values (an unreachable pick's infinite distance as null)."""
+    return {
+        k: None if isinstance(v, float) and math.isinf(v) else v
+        for k, v in asdict(decision).items()
+    }
+
+
+def _decision_from_json(data: object) -> ActivationDecision:
+    if not isinstance(data, dict):
+        raise ValueError("a decision must be a JSON object")
+    values: dict[str, object] = {}
+    for f in fields(ActivationDecision):
+        if f.name not in data:
+            raise ValueError(f"a decision lacks {f.name!r}")
+        v = data[f.name]
+        if f.type == "float":
+            if v is None:
+                v = math.inf
+            elif isinstance(v, bool) or not isinstance(v, int | float):
+                raise ValueError(f"{f.name} must be a number, got {v!r}")
+            else:
+                v = float(v)
+        elif f.type == "int" and (isinstance(v, bool) or not isinstance(v, int)):
+            raise ValueError(f"{f.name} must be an integer, got {v!r}")
+        elif f.type == "str" and not isinstance(v, str):
+            raise ValueError(f"{f.name} must be a string, got {v!r}")
+        values[f.name] = v
+    return ActivationDecision(**values)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class AuditEpisode:
+    """One audited episode and its frontier decisions: a line of the store, so that a
+    stopped audit resumes where it stopped."""
+
+    episode_id: str
+    decisions: tuple[ActivationDecision, ...]
+
+    @property
+    def key(self) -> str:
+        return self.episode_id
+
+    @property
+    def ok(self) -> bool:
+        return True  # an episode that raised is never written
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "key": self.key,
+            "episode_id": self.episode_id,
+            "decisions": [_decision_json(d) for d in self.decisions],
+        }
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, object]) -> AuditEpisode:
+        """ValueError saying what is wrong with a line that is not one."""
+        episode_id, rows = data.get("episode_id"), data.get("decisions")
+        if not isinstance(episode_id, str) or data.get("key") != episode_id:
+            raise ValueError("episode_id must be a string and the key")
+        if not isinstance(rows, list):
+            raise ValueError("decisions must be a list")
+        decisions = tuple(_decision_from_json(r) for r in rows)
+        if any(d.episode_id != episode_id for d in decisions):
+            raise ValueError(f"a decision of another episode than {episode_id!r}")
+        return cls(episode_id, decisions)
+
+
 def run_audit(
     config: EvalConfig,
     pick: Pick = "spread",
     progress: Callable[[int, int], None] | None = None,
+    store: Path | None = None,
+    notify: Callable[[str], None] | None = None,
 ) -> tuple[AuditSummary, list[ActivationDecision]]:
     """Run ``config``'s SER-Nav agent on ``config.episodes`` episodes of its split (spread
-    over the houses by default) in this process and audit every frontier decision."""
+    over the houses by default) in this process and audit every frontier decision.
+
+    ``store``: a folder that keeps every episode's decisions as it finishes (one owner at
+    a time, its settings checked against this run's), so that a stopped audit resumes and
+    a larger ``episodes`` adds only the missing episodes; ``notify`` hears of lines it had
+    to drop."""
     if config.agent.name != "sernav":
         raise ValueError(f"the activation audit runs SER-Nav, not '{config.agent.name}'")
+    if store is None:
+        decisions, count = _audit_episodes(config, pick, None, progress)
+    else:
+        with folder_lock(store):
+            identity = {"tool": "sernav activation-audit", "run": config.run_identity()}
+            check_identity(store, identity)
+            kept = JsonlStore(store / AUDIT_EPISODES_FILE, AuditEpisode.from_json, notify)
+            if not (store / RUN_FILE).is_file():
+                write_text_atomic(store / RUN_FILE, json.dumps({"identity": identity}, indent=2))
+            decisions, count = _audit_episodes(config, pick, kept, progress)
+    return summarize(decisions, count, config.seed), decisions
+
+
+def _audit_episodes(
+    config: EvalConfig,
+    pick: Pick,
+    kept: JsonlStore[AuditEpisode] | None,
+    progress: Callable[[int, int], None] | None,
+) -> tuple[list[ActivationDecision], int]:
+    """Every decision of the chosen episodes (from ``kept`` where it holds them), in
+    episode order, and the number of episodes."""
     data = resolve_dataset(
         config.dataset,
         config.split,
@@ -431,26 +532,41 @@ def run_audit(
     dataset = ObjectNavDataset.load(data.root / data.split / f"{data.split}.json.gz")
     check_setup(config, dataset.vocabulary)  # a bad relation set fails here, in one line
     chosen = pick_episodes([e.scene_id for e in dataset.episodes], config.episodes, pick)
-    perception = PerceptionSetup(
-        config.perception,
-        config.seed,
-        models=config.perception.models,
-        benchmark_version=config.benchmark_version,
-    )
-    env = AgentEnv(ObjectNavEnv(dataset, config=config.env), perception)
-    sensors = config.env.sensor_spec()
-    hook = ActivationAuditHook(radius=config.agent.sernav.decision.radius)
-    try:
-        for done, index in enumerate(chosen):
-            if progress is not None:
-                progress(done, len(chosen))
-            agent = build_agent(config.agent, perception.bundle, sensors, dataset.vocabulary)
-            run_episode(env, agent, index, [GoalOracleHook(), hook])
-    finally:
-        env.close()
+    done: dict[int, AuditEpisode] = {}
+    if kept is not None:
+        for index in chosen:
+            record = kept.get(dataset.episodes[index].episode_id)
+            if record is not None:
+                done[index] = record
+    pending = [i for i in chosen if i not in done]
+    if pending:
+        perception = PerceptionSetup(
+            config.perception,
+            config.seed,
+            models=config.perception.models,
+            benchmark_version=config.benchmark_version,
+        )
+        env = AgentEnv(ObjectNavEnv(dataset, config=config.env), perception)
+        sensors = config.env.sensor_spec()
+        hook = ActivationAuditHook(radius=config.agent.sernav.decision.radius)
+        try:
+            for index in pending:
+                if progress is not None:
+                    progress(len(done), len(chosen))
+                agent = build_agent(config.agent, perception.bundle, sensors, dataset.vocabulary)
+                before = len(hook.decisions)
+                run_episode(env, agent, index, [GoalOracleHook(), hook])
+                record = AuditEpisode(
+                    dataset.episodes[index].episode_id, tuple(hook.decisions[before:])
+                )
+                if kept is not None:
+                    kept.append(record)
+                done[index] = record
+        finally:
+            env.close()
     if progress is not None:
         progress(len(chosen), len(chosen))
-    return summarize(hook.decisions, len(chosen), config.seed), hook.decisions
+    return [d for index in chosen for d in done[index].decisions], len(chosen)
 
 
 @dataclass(frozen=True)
@@ -530,6 +646,7 @@ def write_audit(
 __all__ = [
     "ActivationAuditHook",
     "ActivationDecision",
+    "AuditEpisode",
     "AuditReport",
     "AuditSummary",
     "NullComparison",
