@@ -333,7 +333,7 @@ def test_an_audit_with_a_store_resumes_without_running_an_episode_again(
     def no_episode(*args: Any, **kwargs: Any) -> Any:
         raise AssertionError("an episode ran although the store holds it")
 
-    monkeypatch.setattr(audit_module, "run_episode", no_episode)
+    monkeypatch.setattr(audit_module.EpisodeRunner, "run", no_episode)
     result = CliRunner().invoke(app, [*args, "--json", str(again)])
     assert result.exit_code == 0, result.output
     assert json.loads(again.read_text(encoding="utf-8")) == json.loads(

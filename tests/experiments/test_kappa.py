@@ -13,6 +13,7 @@ import yaml
 from typer.testing import CliRunner
 
 import sernav.experiments.kappa as kappa_module
+import sernav.experiments.world as world_module
 from sernav.cli.app import app
 from sernav.experiments.kappa import (
     KAPPA_EPISODES_FILE,
@@ -23,7 +24,7 @@ from sernav.experiments.kappa import (
     precision_curve,
     rho_threshold,
 )
-from sernav.experiments.store import JsonlStore
+from sernav.experiments.store import JsonlStore, run_missing
 
 
 def trace(rho: float, true: bool, scene: str = "a") -> ClusterTrace:
@@ -59,13 +60,13 @@ def test_kappa_precision_runs_in_the_world_it_is_asked_for(
 ) -> None:
     # The houses and the noise profile are those of --benchmark-version; the report says so.
     seen: list[int] = []
-    real = kappa_module.resolve_dataset
+    real = world_module.resolve_dataset
 
     def recording(*args: Any, **kwargs: Any) -> Any:
         seen.append(kwargs["benchmark_version"])
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(kappa_module, "resolve_dataset", recording)
+    monkeypatch.setattr(world_module, "resolve_dataset", recording)
     config = tmp_path / "eval.yaml"
     config.write_text(
         yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 60}}),
@@ -88,7 +89,7 @@ def test_kappa_precision_runs_in_the_world_it_is_asked_for(
     def no_episode(*args: Any, **kwargs: Any) -> Any:
         raise AssertionError("an episode ran although the store holds it")
 
-    monkeypatch.setattr(kappa_module, "run_episode", no_episode)
+    monkeypatch.setattr(kappa_module.EpisodeRunner, "run", no_episode)
     again = tmp_path / "again.json"
     result = CliRunner().invoke(app, [*args, "--json", str(again)])
     assert result.exit_code == 0, result.output
@@ -141,3 +142,28 @@ def test_a_torn_last_line_is_dropped_and_its_episode_runs_again(tmp_path: Path) 
     assert "vlfm/e1" in store and len(store) == 1
     assert len(problems) == 1 and "incomplete last line" in problems[0]
     assert path.read_text(encoding="utf-8") == whole + "\n"
+
+
+def test_run_missing_runs_only_what_the_store_lacks_and_keeps_it_at_once(tmp_path: Path) -> None:
+    path = tmp_path / KAPPA_EPISODES_FILE
+    kept = JsonlStore(path, KappaEpisode.from_json)
+    kept.append(KappaEpisode("vlfm", "e1", "s", ()))
+    ran: list[int] = []
+
+    def run(index: int) -> KappaEpisode:
+        ran.append(index)
+        if index == 3:
+            raise RuntimeError("stopped")
+        return KappaEpisode("vlfm", f"e{index}", "s", ())
+
+    def key(index: int) -> str:
+        return f"vlfm/e{index}"
+
+    with pytest.raises(RuntimeError, match="stopped"):
+        run_missing([1, 2, 3], key, kept, run)
+    assert ran == [2, 3]  # e1 was kept; e2 ran and was written before e3 failed
+    again = JsonlStore(path, KappaEpisode.from_json)
+    assert sorted(again.keys()) == ["vlfm/e1", "vlfm/e2"]
+    ran.clear()
+    done = run_missing([1, 2], key, again, run, progress=ran.append)
+    assert [e.episode_id for e in done] == ["e1", "e2"] and ran == []

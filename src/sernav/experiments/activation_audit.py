@@ -43,27 +43,23 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from sernav.episode.loop import AgentEnv, EpisodeHooks, run_episode
+from sernav.episode.loop import AgentEnv, EpisodeHooks
 from sernav.experiments.config import EvalConfig
 from sernav.experiments.harness.bootstrap import (
     cluster_bootstrap_mean,
     paired_difference,
     stable_seed,
 )
-from sernav.experiments.lock import folder_lock
-from sernav.experiments.oracle import GoalOracleHook
-from sernav.experiments.perception_setup import PerceptionSetup
-from sernav.experiments.preflight import RUN_FILE, check_identity, check_setup
+from sernav.experiments.harness.runner import EpisodeRunner
+from sernav.experiments.preflight import check_setup
 from sernav.experiments.selection import Pick, pick_episodes
-from sernav.experiments.store import JsonlStore, write_text_atomic
+from sernav.experiments.store import JsonlStore, run_missing, write_text_atomic
+from sernav.experiments.tool_store import owned_store
+from sernav.experiments.world import config_split
 from sernav.geometry import episode_to_plan
 from sernav.policy.core.agent import Agent
 from sernav.policy.core.telemetry import FieldSource, FrontierScores, ScoredFrontiers
-from sernav.policy.registry import build_agent
 from sernav.policy.sernav.propagation import bias_conditioned_score, spatial_kernel
-from sernav.sim.dataset import ObjectNavDataset
-from sernav.sim.env import ObjectNavEnv
-from sernav.sim.factory import resolve_dataset
 from sernav.types import Observations
 
 FloatArray = NDArray[np.float64]
@@ -504,12 +500,10 @@ def run_audit(
     if store is None:
         decisions, count = _audit_episodes(config, pick, None, progress)
     else:
-        with folder_lock(store):
-            identity = {"tool": "sernav activation-audit", "run": config.run_identity()}
-            check_identity(store, identity)
-            kept = JsonlStore(store / AUDIT_EPISODES_FILE, AuditEpisode.from_json, notify)
-            if not (store / RUN_FILE).is_file():
-                write_text_atomic(store / RUN_FILE, json.dumps({"identity": identity}, indent=2))
+        identity = {"tool": "sernav activation-audit", "run": config.run_identity()}
+        with owned_store(
+            store, identity, AUDIT_EPISODES_FILE, AuditEpisode.from_json, notify
+        ) as kept:
             decisions, count = _audit_episodes(config, pick, kept, progress)
     return summarize(decisions, count, config.seed), decisions
 
@@ -522,51 +516,37 @@ def _audit_episodes(
 ) -> tuple[list[ActivationDecision], int]:
     """Every decision of the chosen episodes (from ``kept`` where it holds them), in
     episode order, and the number of episodes."""
-    data = resolve_dataset(
-        config.dataset,
-        config.split,
-        seed=config.dataset_seed,
-        context_strength=config.context_strength,
-        benchmark_version=config.benchmark_version,
-    )
-    dataset = ObjectNavDataset.load(data.root / data.split / f"{data.split}.json.gz")
+    dataset = config_split(config)
     check_setup(config, dataset.vocabulary)  # a bad relation set fails here, in one line
     chosen = pick_episodes([e.scene_id for e in dataset.episodes], config.episodes, pick)
-    done: dict[int, AuditEpisode] = {}
-    if kept is not None:
-        for index in chosen:
-            record = kept.get(dataset.episodes[index].episode_id)
-            if record is not None:
-                done[index] = record
-    pending = [i for i in chosen if i not in done]
-    if pending:
-        perception = PerceptionSetup(
-            config.perception,
-            config.seed,
-            models=config.perception.models,
-            benchmark_version=config.benchmark_version,
-        )
-        env = AgentEnv(ObjectNavEnv(dataset, config=config.env), perception)
-        sensors = config.env.sensor_spec()
-        hook = ActivationAuditHook(radius=config.agent.sernav.decision.radius)
-        try:
-            for index in pending:
-                if progress is not None:
-                    progress(len(done), len(chosen))
-                agent = build_agent(config.agent, perception.bundle, sensors, dataset.vocabulary)
-                before = len(hook.decisions)
-                run_episode(env, agent, index, [GoalOracleHook(), hook])
-                record = AuditEpisode(
-                    dataset.episodes[index].episode_id, tuple(hook.decisions[before:])
-                )
-                if kept is not None:
-                    kept.append(record)
-                done[index] = record
-        finally:
-            env.close()
-    if progress is not None:
-        progress(len(chosen), len(chosen))
-    return [d for index in chosen for d in done[index].decisions], len(chosen)
+    hook = ActivationAuditHook(radius=config.agent.sernav.decision.radius)
+    runner: EpisodeRunner | None = None
+
+    def audit(index: int) -> AuditEpisode:
+        nonlocal runner
+        if runner is None:  # the simulator and perception only when an episode runs
+            runner = EpisodeRunner(config, dataset)
+        episode_id = dataset.episodes[index].episode_id
+        before = len(hook.decisions)
+        record = runner.run(index, [hook])
+        if not record.ok:  # the audit needs every episode: a failing one stops it
+            raise RuntimeError(f"episode {episode_id}: {record.error}")
+        return AuditEpisode(episode_id, tuple(hook.decisions[before:]))
+
+    def key(index: int) -> str:
+        return dataset.episodes[index].episode_id
+
+    def done(count: int) -> None:
+        if progress is not None:
+            progress(count, len(chosen))
+
+    try:
+        episodes = run_missing(chosen, key, kept, audit, done)
+    finally:
+        if runner is not None:
+            runner.close()
+    done(len(chosen))
+    return [d for episode in episodes for d in episode.decisions], len(chosen)
 
 
 @dataclass(frozen=True)

@@ -42,12 +42,12 @@ from sernav.episode.loop import AgentEnv, EpisodeHooks, run_episode
 from sernav.experiments.config import EvalConfig
 from sernav.experiments.perception_setup import PerceptionSetup
 from sernav.experiments.selection import pick_episodes
+from sernav.experiments.world import config_split
 from sernav.perception.base import Detection, Detector, ImageTextScorer, Perception
 from sernav.policy.core.agent import Agent
 from sernav.policy.registry import build_agent
 from sernav.sim.dataset import ObjectNavDataset
 from sernav.sim.env import ObjectNavEnv
-from sernav.sim.factory import resolve_dataset
 from sernav.timing import STAGES, StageClock
 
 #: The stages the issue's per-step goal is about (the maps, frontiers and planning).
@@ -187,14 +187,7 @@ def run_bench(
     process: the first ones, or with ``config.pick`` "spread" one per house round-robin, the
     episodes ``sernav eval`` runs first with that config (``workers`` and the picture
     options are ignored)."""
-    data = resolve_dataset(
-        config.dataset,
-        config.split,
-        seed=config.dataset_seed,
-        context_strength=config.context_strength,
-        benchmark_version=config.benchmark_version,
-    )
-    dataset = ObjectNavDataset.load(data.root / data.split / f"{data.split}.json.gz")
+    dataset = config_split(config)
     wanted = DEFAULT_EPISODES if config.episodes is None else config.episodes
     indices = pick_episodes([e.scene_id for e in dataset.episodes], wanted, config.pick)
     count = len(indices)

@@ -25,21 +25,19 @@ from pathlib import Path
 
 import numpy as np
 
-from sernav.episode.loop import AgentEnv, EpisodeHooks, run_episode
+from sernav.episode.loop import AgentEnv, EpisodeHooks
 from sernav.experiments.config import EvalConfig, PerceptionConfig
 from sernav.experiments.harness.bootstrap import cluster_bootstrap_mean
-from sernav.experiments.lock import folder_lock
-from sernav.experiments.perception_setup import PerceptionSetup
-from sernav.experiments.preflight import RUN_FILE, check_identity, check_setup
+from sernav.experiments.harness.runner import EpisodeRunner
+from sernav.experiments.preflight import check_setup
 from sernav.experiments.selection import pick_episodes
-from sernav.experiments.store import JsonlStore, write_text_atomic
+from sernav.experiments.store import JsonlStore, run_missing, write_text_atomic
+from sernav.experiments.tool_store import owned_store
+from sernav.experiments.world import config_split
 from sernav.geometry import episode_to_plan
 from sernav.policy.config import AgentConfig
 from sernav.policy.core.agent import Agent
-from sernav.policy.registry import build_agent
 from sernav.sim.dataset import ObjectNavDataset
-from sernav.sim.env import ObjectNavEnv
-from sernav.sim.factory import resolve_dataset
 from sernav.types import Observations
 from sernav.vocabulary.relations import RelationSet, load_relations
 
@@ -293,15 +291,13 @@ def measure_kappa(
     if store is None:
         traces, count = _trace_clusters(configs, None, progress)
     else:
-        with folder_lock(store):
-            identity = {
-                "tool": "sernav kappa-precision",
-                "agents": {cfg.agent.name: cfg.run_identity() for cfg in configs},
-            }
-            check_identity(store, identity)
-            kept = JsonlStore(store / KAPPA_EPISODES_FILE, KappaEpisode.from_json, notify)
-            if not (store / RUN_FILE).is_file():
-                write_text_atomic(store / RUN_FILE, json.dumps({"identity": identity}, indent=2))
+        identity = {
+            "tool": "sernav kappa-precision",
+            "agents": {cfg.agent.name: cfg.run_identity() for cfg in configs},
+        }
+        with owned_store(
+            store, identity, KAPPA_EPISODES_FILE, KappaEpisode.from_json, notify
+        ) as kept:
             traces, count = _trace_clusters(configs, kept, progress)
     return _report(configs[0], traces, count)
 
@@ -316,59 +312,61 @@ def _trace_clusters(
     traces: list[ClusterTrace] = []
     count = 0
     for n, cfg in enumerate(configs):
-        data = resolve_dataset(
-            cfg.dataset,
-            cfg.split,
-            seed=cfg.dataset_seed,
-            context_strength=cfg.context_strength,
-            benchmark_version=cfg.benchmark_version,
-        )
-        split_data = ObjectNavDataset.load(data.root / data.split / f"{data.split}.json.gz")
+        split_data = config_split(cfg)
         check_setup(cfg, split_data.vocabulary)
-        relations = load_relations("default", split_data.vocabulary)
-        accepted = functools.partial(_accepted_labels, relations)
         chosen = pick_episodes([e.scene_id for e in split_data.episodes], cfg.episodes, "spread")
         count = len(chosen)
-        total = len(configs) * count
-
-        done: dict[int, KappaEpisode] = {}
-        if kept is not None:
-            for index in chosen:
-                record = kept.get(f"{cfg.agent.name}/{split_data.episodes[index].episode_id}")
-                if record is not None:
-                    done[index] = record
-        pending = [i for i in chosen if i not in done]
-        if pending:
-            perception = PerceptionSetup(
-                cfg.perception,
-                cfg.seed,
-                models=cfg.perception.models,
-                benchmark_version=cfg.benchmark_version,
-            )
-            env = AgentEnv(ObjectNavEnv(split_data, config=cfg.env), perception)
-            hook = ClusterTraceHook(cfg.agent.name, accepted)
-            try:
-                for index in pending:
-                    if progress is not None:
-                        progress(n * count + len(done), total)
-                    agent = build_agent(
-                        cfg.agent, perception.bundle, cfg.env.sensor_spec(), split_data.vocabulary
-                    )
-                    run_episode(env, agent, index, [hook])
-                    episode = split_data.episodes[index]
-                    record = KappaEpisode(
-                        cfg.agent.name, episode.episode_id, episode.scene_id, hook.finish(env)
-                    )
-                    if kept is not None:
-                        kept.append(record)
-                    done[index] = record
-            finally:
-                env.close()
-        for index in chosen:
-            traces.extend(done[index].clusters)
+        episodes = _agent_episodes(
+            cfg, split_data, chosen, kept, _offset(progress, n * count, len(configs) * count)
+        )
+        traces.extend(c for episode in episodes for c in episode.clusters)
     if progress is not None:
         progress(len(configs) * count, len(configs) * count)
     return traces, count
+
+
+def _offset(
+    progress: Callable[[int, int], None] | None, start: int, total: int
+) -> Callable[[int], None] | None:
+    """``progress`` for one agent's part of the run (None stays None)."""
+    if progress is None:
+        return None
+    return lambda done: progress(start + done, total)
+
+
+def _agent_episodes(
+    cfg: EvalConfig,
+    split_data: ObjectNavDataset,
+    chosen: Sequence[int],
+    kept: JsonlStore[KappaEpisode] | None,
+    progress: Callable[[int], None] | None,
+) -> list[KappaEpisode]:
+    """One agent's traced episodes, run where ``kept`` does not hold them (the runner,
+    its simulator and perception, made only then)."""
+    relations = load_relations("default", split_data.vocabulary)
+    hook = ClusterTraceHook(cfg.agent.name, functools.partial(_accepted_labels, relations))
+    runner: EpisodeRunner | None = None
+
+    def trace(index: int) -> KappaEpisode:
+        nonlocal runner
+        if runner is None:
+            runner = EpisodeRunner(cfg, split_data)
+        episode = split_data.episodes[index]
+        record = runner.run(index, [hook])
+        if not record.ok:  # the rule needs every episode: a failing one stops the run
+            raise RuntimeError(f"{cfg.agent.name} episode {episode.episode_id}: {record.error}")
+        return KappaEpisode(
+            cfg.agent.name, episode.episode_id, episode.scene_id, hook.finish(runner.env)
+        )
+
+    def key(index: int) -> str:
+        return f"{cfg.agent.name}/{split_data.episodes[index].episode_id}"
+
+    try:
+        return run_missing(chosen, key, kept, trace, progress)
+    finally:
+        if runner is not None:
+            runner.close()
 
 
 def _report(cfg: EvalConfig, traces: list[ClusterTrace], count: int) -> KappaReport:

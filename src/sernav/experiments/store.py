@@ -25,7 +25,7 @@ import contextlib
 import errno
 import json
 import os
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Generic, Protocol, TypeVar
 
@@ -242,3 +242,31 @@ class ResultsStore(JsonlStore[EpisodeRecord]):
         read_only: bool = False,
     ) -> None:
         super().__init__(path, EpisodeRecord.from_json, notify, read_only=read_only)
+
+
+def run_missing(
+    indices: Sequence[int],
+    key: Callable[[int], str],
+    kept: JsonlStore[R] | None,
+    run: Callable[[int], R],
+    progress: Callable[[int], None] | None = None,
+) -> list[R]:
+    """The record of every index, in order: from ``kept`` where it holds one (``key``:
+    the index's store key), else made by ``run`` and appended to ``kept`` at once, so that
+    a run stopped at any point keeps what it made; ``progress(done)`` before each run."""
+    done: dict[int, R] = {}
+    if kept is not None:
+        for index in indices:
+            record = kept.get(key(index))
+            if record is not None:
+                done[index] = record
+    for index in indices:
+        if index in done:
+            continue
+        if progress is not None:
+            progress(len(done))
+        record = run(index)
+        if kept is not None:
+            kept.append(record)
+        done[index] = record
+    return [done[index] for index in indices]
