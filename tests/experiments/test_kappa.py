@@ -80,6 +80,7 @@ def test_kappa_precision_runs_in_the_world_it_is_asked_for(
     assert seen == [3, 3]  # one split per calibration agent
     data = json.loads(out.read_text(encoding="utf-8"))
     assert data["benchmark_version"] == 3 and data["episodes"] == 1
+    assert data["dataset_seed"] is None  # the calibration houses: the dataset's own seed
     assert [p["kappa"] for p in data["curve"]] == list(KAPPA_GRID)
     assert {c["agent"] for c in data["clusters"]} <= {"frontier", "vlfm"}
     lines = (store / KAPPA_EPISODES_FILE).read_text(encoding="utf-8").splitlines()

@@ -147,9 +147,7 @@ def kappa_precision_command(
         Path | None,
         typer.Option(help="Evaluation config YAML for the other settings (camera, agents)."),
     ] = None,
-    dataset_seed: Annotated[
-        int, typer.Option(help="Dataset seed of the calibration houses (the rule: 0).")
-    ] = 0,
+    dataset_seed: DatasetSeedOption = None,
     benchmark_version: BenchmarkVersionOption = None,
     store: Annotated[
         Path | None,

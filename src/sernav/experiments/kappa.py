@@ -8,10 +8,10 @@ its reliability ``rho`` reaches ``-kappa ln(1 - theta)``. So for one set of clus
 precision at every kappa follows from each cluster's largest target-dominant ``rho`` over
 its episode, with no rerun. The clusters are the ones the calibration agents
 (nearest-frontier and VLFM-style: the cluster store is shared by every agent) build on the
-calibration houses; a cluster is a *true target* when its position lies within
-``goal.radius + TRUE_TARGET_MARGIN_M`` of a goal instance's centre (ground truth, read by
-this tool only). The rule: the smallest kappa on the grid 0.50, 0.55, ..., 3.00 whose
-precision is at least 0.9. SER-Nav is never run here.
+calibration houses (the dataset's own seed: the default); a cluster is a *true target*
+when its position lies within ``goal.radius + TRUE_TARGET_MARGIN_M`` of a goal instance's
+centre (ground truth, read by this tool only). The rule: the smallest kappa on the grid
+0.50, 0.55, ..., 3.00 whose precision is at least 0.9. SER-Nav is never run here.
 """
 
 from __future__ import annotations
@@ -256,7 +256,7 @@ def measure_kappa(
     dataset: str,
     *,
     split: str = "val",
-    dataset_seed: int | None = 0,
+    dataset_seed: int | None = None,
     noise: str = "yolo+gdino",
     episodes: int | None = None,
     base: EvalConfig | None = None,
