@@ -3,6 +3,7 @@ goal? ``sernav kappa-precision``: the scale kappa of sigma from the detector."""
 
 from __future__ import annotations
 
+from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import Annotated
 
@@ -28,6 +29,25 @@ from sernav.experiments.config import EvalConfig, load_eval_config
 from sernav.experiments.kappa import measure_kappa, write_kappa_report
 from sernav.policy.config import AgentConfig
 
+#: ``--store`` of the measuring tools (sernav.experiments.tool_store).
+StoreOption = Annotated[
+    Path | None,
+    typer.Option(
+        help="Keep every episode's records in this folder as it finishes: a stopped run "
+        "resumes there, and a larger --episodes adds only the missing episodes."
+    ),
+]
+
+
+def _outcome(store: Path | None) -> AbstractContextManager[None]:
+    """How a measuring tool ends: with a store, an interrupted run says it resumes."""
+    return command_outcome(
+        "interrupted: rerun the same command to resume"
+        if store is not None
+        else "interrupted (nothing kept: --store keeps each episode's records)",
+        saved="every episode finished before is kept in the store",
+    )
+
 
 def activation_audit_command(
     json_path: Annotated[
@@ -47,13 +67,7 @@ def activation_audit_command(
     context_strength: ContextStrengthOption = None,
     benchmark_version: BenchmarkVersionOption = None,
     seed: SeedOption = None,
-    store: Annotated[
-        Path | None,
-        typer.Option(
-            help="Keep every episode's decisions in this folder as it finishes: a stopped "
-            "audit resumes there, and a larger --episodes adds only the missing episodes."
-        ),
-    ] = None,
+    store: StoreOption = None,
 ) -> None:
     """Does activation move SER-Nav's frontier choice toward the goal?
 
@@ -64,12 +78,7 @@ def activation_audit_command(
     shuffled-activation pick) and the paired excess over each, for all changed decisions
     and split by whether most of the pick's activation came from context within R of a
     goal (docs/experiments.md)."""
-    with command_outcome(
-        "interrupted: rerun the same command to resume"
-        if store is not None
-        else "interrupted (nothing kept: --store keeps each episode's decisions)",
-        saved="every episode finished before is kept in the store",
-    ):
+    with _outcome(store):
         if pick not in ("first", "spread"):
             raise ConfigError(f"--pick must be 'first' or 'spread', got {pick!r}")
         if episodes < 1:
@@ -149,25 +158,14 @@ def kappa_precision_command(
     ] = None,
     dataset_seed: DatasetSeedOption = None,
     benchmark_version: BenchmarkVersionOption = None,
-    store: Annotated[
-        Path | None,
-        typer.Option(
-            help="Keep every episode's clusters in this folder as it finishes: a stopped "
-            "run resumes there, and a larger --episodes adds only the missing episodes."
-        ),
-    ] = None,
+    store: StoreOption = None,
 ) -> None:
     """The scale kappa of sigma from the detector (docs/method.md, the rule fixed before
     the runs): runs nearest-frontier and VLFM-style, follows every object cluster they
     build, and prints the precision (share of true targets, ground truth) of the clusters
     whose h^c reaches theta = 0.45 for kappa = 0.50, 0.55, ..., 3.00, and the smallest kappa
     with precision >= 0.9. SER-Nav is never run."""
-    with command_outcome(
-        "interrupted: rerun the same command to resume"
-        if store is not None
-        else "interrupted (nothing kept: --store keeps each episode's clusters)",
-        saved="every episode finished before is kept in the store",
-    ):
+    with _outcome(store):
         if episodes is not None and episodes < 1:
             raise ConfigError(f"--episodes must be at least 1, got {episodes}")
         base = load_eval_config(config) if config is not None else EvalConfig()
