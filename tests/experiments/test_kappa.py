@@ -10,11 +10,14 @@ from typing import Any
 
 import pytest
 import yaml
+from tests.experiments.harness_fixtures import comparable
 from typer.testing import CliRunner
 
 import sernav.experiments.kappa as kappa_module
 import sernav.experiments.world as world_module
 from sernav.cli.app import app
+from sernav.experiments.harness.run import STORE_FILE, run_experiment
+from sernav.experiments.harness.spec import Experiment
 from sernav.experiments.kappa import (
     KAPPA_EPISODES_FILE,
     KAPPA_GRID,
@@ -24,7 +27,7 @@ from sernav.experiments.kappa import (
     precision_curve,
     rho_threshold,
 )
-from sernav.experiments.store import JsonlStore, run_missing
+from sernav.experiments.store import JsonlStore, ResultsStore, run_missing
 
 
 def trace(rho: float, true: bool, scene: str = "a") -> ClusterTrace:
@@ -168,3 +171,49 @@ def test_run_missing_runs_only_what_the_store_lacks_and_keeps_it_at_once(tmp_pat
     ran.clear()
     done = run_missing([1, 2], key, again, run, progress=ran.append)
     assert [e.episode_id for e in done] == ["e1", "e2"] and ran == []
+
+
+SHARED_EXPERIMENT = """
+name: calibration_agents
+title: The calibration agents
+base:
+  dataset: hm3d-like
+  split: val-mini
+  perception: {noise: yolo+gdino}
+  env: {width: 160, height: 120, max_episode_steps: 24}
+grids: [{agent: [frontier, vlfm]}]
+table: {rows: [agent], metrics: [success]}
+"""
+
+
+def test_kappa_precision_fills_the_calibration_agents_cells_of_an_experiment(
+    tmp_path: Path,
+) -> None:
+    # The episodes kappa-precision runs are the records of the cells any experiment with
+    # the same settings makes: the same keys and the same results as the harness's own
+    # run, so the experiment on that folder runs nothing.
+    config = tmp_path / "eval.yaml"
+    config.write_text(
+        yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 24}}),
+        encoding="utf-8",
+    )
+    shared = tmp_path / "shared"
+    args = ["kappa-precision", "--split", "val-mini", "--episodes", "1", "--config", str(config)]
+    args += ["--results", str(shared), "--json", str(tmp_path / "kappa.json")]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    spec = tmp_path / "agents.yaml"
+    spec.write_text(SHARED_EXPERIMENT, encoding="utf-8")
+    experiment = Experiment.load(spec)
+    fresh = run_experiment(experiment, tmp_path / "fresh", episodes=1, pick="spread")
+    assert fresh.new_episodes == 2
+    kept = ResultsStore(shared / STORE_FILE, read_only=True).records()
+    ran = ResultsStore(tmp_path / "fresh" / STORE_FILE, read_only=True).records()
+    assert len(kept) == 2 and comparable(kept) == comparable(ran)
+    cells = json.loads((shared / "cells.json").read_text(encoding="utf-8"))
+    assert sorted(c["axes"]["agent"] for c in cells.values()) == ["frontier", "vlfm"]
+    again = run_experiment(experiment, shared, episodes=1, pick="spread")
+    assert again.new_episodes == 0
+    assert [s.n for s in again.summaries] == [s.n for s in fresh.summaries] == [1, 1]
+    same = CliRunner().invoke(app, [*args, "--store", str(shared)])
+    assert same.exit_code == 2 and "must be different folders" in same.output

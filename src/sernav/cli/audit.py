@@ -159,6 +159,13 @@ def kappa_precision_command(
     dataset_seed: DatasetSeedOption = None,
     benchmark_version: BenchmarkVersionOption = None,
     store: StoreOption = None,
+    results: Annotated[
+        Path | None,
+        typer.Option(
+            help="Also keep every episode run as its cell's record in this experiment "
+            "results folder (sernav experiment --out DIR then finds those episodes done)."
+        ),
+    ] = None,
 ) -> None:
     """The scale kappa of sigma from the detector (docs/method.md, the rule fixed before
     the runs): runs nearest-frontier and VLFM-style, follows every object cluster they
@@ -181,6 +188,7 @@ def kappa_precision_command(
                 episodes=episodes,
                 base=base,
                 store=store,
+                results=results,
                 notify=notice,
                 progress=bar.episodes,
             )

@@ -16,6 +16,7 @@ centre (ground truth, read by this tool only). The rule: the smallest kappa on t
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
@@ -26,9 +27,11 @@ from pathlib import Path
 import numpy as np
 
 from sernav.episode.loop import AgentEnv, EpisodeHooks
+from sernav.errors import ConfigError
 from sernav.experiments.config import EvalConfig, PerceptionConfig
 from sernav.experiments.harness.bootstrap import cluster_bootstrap_mean
 from sernav.experiments.harness.runner import EpisodeRunner
+from sernav.experiments.harness.shared import SharedResults, shared_results
 from sernav.experiments.preflight import check_setup
 from sernav.experiments.selection import pick_episodes
 from sernav.experiments.store import JsonlStore, run_missing, write_text_atomic
@@ -261,6 +264,7 @@ def measure_kappa(
     episodes: int | None = None,
     base: EvalConfig | None = None,
     store: Path | None = None,
+    results: Path | None = None,
     notify: Callable[[str], None] | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> KappaReport:
@@ -271,7 +275,12 @@ def measure_kappa(
     ``store``: a folder that keeps every episode's traces as it finishes (one owner at a
     time, its settings checked against this run's), so that a stopped run resumes and a
     larger ``episodes`` adds only the missing episodes; ``notify`` hears of lines it had to
-    drop."""
+    drop. ``results``: a harness results folder that also keeps every episode run here as
+    the record of its cell, so that an experiment with the same settings (Table 1's
+    nearest-frontier and VLFM-style cells) finds those episodes done
+    (:mod:`sernav.experiments.harness.shared`)."""
+    if results is not None and store is not None and results.resolve() == store.resolve():
+        raise ConfigError(f"{results}: --results and --store must be different folders")
     base = base if base is not None else EvalConfig()
     configs = [
         base.model_copy(
@@ -288,27 +297,30 @@ def measure_kappa(
         )
         for name in KAPPA_AGENTS
     ]
-    if store is None:
-        traces, count = _trace_clusters(configs, None, progress)
-    else:
-        identity = {
-            "tool": "sernav kappa-precision",
-            "agents": {cfg.agent.name: cfg.run_identity() for cfg in configs},
-        }
-        with owned_store(
-            store, identity, KAPPA_EPISODES_FILE, KappaEpisode.from_json, notify
-        ) as kept:
-            traces, count = _trace_clusters(configs, kept, progress)
+    with contextlib.ExitStack() as held:
+        shared = None if results is None else held.enter_context(shared_results(results, notify))
+        kept = None
+        if store is not None:
+            identity = {
+                "tool": "sernav kappa-precision",
+                "agents": {cfg.agent.name: cfg.run_identity() for cfg in configs},
+            }
+            kept = held.enter_context(
+                owned_store(store, identity, KAPPA_EPISODES_FILE, KappaEpisode.from_json, notify)
+            )
+        traces, count = _trace_clusters(configs, kept, shared, progress)
     return _report(configs[0], traces, count)
 
 
 def _trace_clusters(
     configs: Sequence[EvalConfig],
     kept: JsonlStore[KappaEpisode] | None,
+    shared: SharedResults | None,
     progress: Callable[[int, int], None] | None,
 ) -> tuple[list[ClusterTrace], int]:
     """Every cluster trace of each config's agent on its spread episodes (from ``kept``
-    where it holds them), in episode order, and the number of episodes per agent."""
+    where it holds them), in episode order, and the number of episodes per agent; each
+    episode run is also kept in ``shared`` (None: nowhere)."""
     traces: list[ClusterTrace] = []
     count = 0
     for n, cfg in enumerate(configs):
@@ -317,7 +329,12 @@ def _trace_clusters(
         chosen = pick_episodes([e.scene_id for e in split_data.episodes], cfg.episodes, "spread")
         count = len(chosen)
         episodes = _agent_episodes(
-            cfg, split_data, chosen, kept, _offset(progress, n * count, len(configs) * count)
+            cfg,
+            split_data,
+            chosen,
+            kept,
+            shared,
+            _offset(progress, n * count, len(configs) * count),
         )
         traces.extend(c for episode in episodes for c in episode.clusters)
     if progress is not None:
@@ -339,13 +356,16 @@ def _agent_episodes(
     split_data: ObjectNavDataset,
     chosen: Sequence[int],
     kept: JsonlStore[KappaEpisode] | None,
+    shared: SharedResults | None,
     progress: Callable[[int], None] | None,
 ) -> list[KappaEpisode]:
     """One agent's traced episodes, run where ``kept`` does not hold them (the runner,
-    its simulator and perception, made only then)."""
+    its simulator and perception, made only then); a run episode's record also goes to
+    ``shared``."""
     relations = load_relations("default", split_data.vocabulary)
     hook = ClusterTraceHook(cfg.agent.name, functools.partial(_accepted_labels, relations))
     runner: EpisodeRunner | None = None
+    cell = None if shared is None else shared.cell(cfg, split_data)
 
     def trace(index: int) -> KappaEpisode:
         nonlocal runner
@@ -355,6 +375,8 @@ def _agent_episodes(
         record = runner.run(index, [hook])
         if not record.ok:  # the rule needs every episode: a failing one stops the run
             raise RuntimeError(f"{cfg.agent.name} episode {episode.episode_id}: {record.error}")
+        if shared is not None and cell is not None:
+            shared.keep(cell, record)
         return KappaEpisode(
             cfg.agent.name, episode.episode_id, episode.scene_id, hook.finish(runner.env)
         )

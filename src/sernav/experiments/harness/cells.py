@@ -102,13 +102,7 @@ def _make_cell(
 ) -> Cell:
     written = _validated(data, source, locate)
     dump = written.model_dump(mode="json")
-    axes: dict[str, Scalar] = {}
-    for axis in AXES:
-        value = read_axis(dump, axis)
-        if value is None and axis in OMITTED_DEFAULTS:
-            value = OMITTED_DEFAULTS[axis]  # left out of the dump at its default
-        assert isinstance(value, str | int | float)
-        axes[axis] = value
+    axes = _axis_values(dump)
     resolved_data = copy.deepcopy(dump)
     missing: list[str] = []
     for axis in sorted(FILE_AXES):
@@ -147,6 +141,33 @@ def file_token(path: Path) -> str:
         return f"{path.name}#missing"
     digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
     return f"{path.name}#sha256:{digest}"
+
+
+def _axis_values(dump: dict[str, object]) -> dict[str, Scalar]:
+    """Every axis's value in a config's JSON dump."""
+    axes: dict[str, Scalar] = {}
+    for axis in AXES:
+        value = read_axis(dump, axis)
+        if value is None and axis in OMITTED_DEFAULTS:
+            value = OMITTED_DEFAULTS[axis]  # left out of the dump at its default
+        assert isinstance(value, str | int | float)
+        axes[axis] = value
+    return axes
+
+
+def lone_cell(config: EvalConfig, split_file: Path) -> Cell:
+    """The cell that any experiment with ``config``'s settings makes (the same id, identity
+    and axis values), bound to the episodes of ``split_file``: for a tool that runs the
+    episodes itself and keeps them where experiments find them
+    (:mod:`sernav.experiments.harness.shared`)."""
+    identity = portable_identity(config)
+    cell = Cell(
+        id=cell_id_for(config, identity),
+        config=config,
+        axes=_axis_values(config.model_dump(mode="json")),
+        identity=identity,
+    )
+    return with_episodes(cell, split_digest(split_file))
 
 
 def cell_id_for(config: EvalConfig, identity: Mapping[str, object]) -> str:

@@ -40,6 +40,7 @@ from sernav.experiments.harness.worker import CellTask
 from sernav.experiments.lock import folder_lock
 from sernav.experiments.selection import Pick, check_targets, select_episodes
 from sernav.experiments.store import ResultsStore, ResultsWriteError, write_text_atomic
+from sernav.sim.dataset import ObjectNavDataset
 from sernav.sim.factory import resolve_dataset
 
 ProgressFn = Callable[[int, int], None]
@@ -145,7 +146,7 @@ def _run_owned(
     }
     wanted = {cid: tuple(ep_id for _, ep_id in pairs) for cid, pairs in picked.items()}
     out_dir.mkdir(parents=True, exist_ok=True)
-    _record_cells(out_dir / CELLS_FILE, runnable)
+    record_cells(out_dir / CELLS_FILE, runnable)
     store = ResultsStore(out_dir / STORE_FILE, notify=notify)
     # Grid points that share a cell id run its episodes once.
     distinct = list({c.id: c for c in runnable}.values())
@@ -183,6 +184,11 @@ def _run_owned(
 SplitKey = tuple[str, str, int | None, float | None, BenchmarkVersion]
 
 
+def split_file_of(data: ObjectNavDataset) -> Path:
+    """The split file a loaded split was read from (what its cells' episodes hash)."""
+    return data.root / data.split / f"{data.split}.json.gz"
+
+
 def _split_key(cell: Cell) -> SplitKey:
     c = cell.config
     return (c.dataset, c.split, c.dataset_seed, c.context_strength, c.benchmark_version)
@@ -204,7 +210,7 @@ def _resolve_splits(cells: Sequence[Cell]) -> dict[SplitKey, _Split]:
             context_strength=key[3],
             benchmark_version=key[4],
         )
-        split_file = data.root / data.split / f"{data.split}.json.gz"
+        split_file = split_file_of(data)
         categories = tuple(e.object_category for e in data.episodes)
         ids = tuple(e.episode_id for e in data.episodes)
         scenes = tuple(e.scene_id for e in data.episodes)
@@ -220,7 +226,9 @@ def _wanted(
     return tuple((i, split.episode_ids[i]) for i in chosen)
 
 
-def _record_cells(path: Path, cells: Sequence[Cell]) -> None:
+def record_cells(path: Path, cells: Sequence[Cell]) -> None:
+    """Add ``cells`` (identity and axis values) to the folder's ``cells.json``; a setup
+    problem (ConfigError) if it cannot be written."""
     known: dict[str, object] = {}
     if path.exists():
         try:
