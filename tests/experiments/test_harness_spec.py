@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 
 from sernav.cli.experiment import experiment_command
 from sernav.errors import ConfigError
+from sernav.experiments.harness.aggregate import value_label
 from sernav.experiments.harness.axes import same_value
 from sernav.experiments.harness.cells import expand_cells
 from sernav.experiments.harness.spec import Experiment, load_experiment_spec, parse_pin
@@ -129,9 +130,37 @@ BAD = {
     "unknown axis": ("grids: [{colour: [red]}]", "grids.0.colour"),
     "number axis given a name": ("grids: [{radius: [wide]}]", "radius"),
     "name axis given a number": ("grids: [{agent: [3]}]", "agent"),
+    "true-or-false axis given a number": ("grids: [{oracle_goal: [1]}]", "not true or false"),
     "run-level field in base": ("base: {workers: 4}\ngrids: [{agent: [frontier]}]", "workers"),
     "bad agent": ("grids: [{agent: [robot]}]", "agent"),
 }
+
+
+def test_the_oracle_rows_pair_each_oracle_with_sernav_full() -> None:
+    pins = {"split": "val-mini"}
+    cells = expand_cells(Experiment.load(config_path("oracle_rows")), pins)
+    rows = {(c.axes["variant"], c.axes["relations"], c.axes["oracle_goal"]): c for c in cells}
+    assert set(rows) == {
+        ("full", "default", False),
+        ("no_activation", "default", False),
+        ("full", "oracle:world-truth", False),
+        ("full", "default", True),
+    }
+    assert rows["full", "default", True].config.agent.sernav.oracle_goal_hypothesis
+    assert [c.config.agent.sernav.oracle_goal_hypothesis for c in cells].count(True) == 1
+    # the reference and the floor are Table 2's own cells (run once in a shared store)
+    t2 = {
+        c.axes["variant"]: c.id
+        for c in expand_cells(Experiment.load(config_path("table2_ablation")), pins)
+    }
+    assert rows["full", "default", False].id == t2["full"]
+    assert rows["no_activation", "default", False].id == t2["no_activation"]
+    assert value_label(Experiment.load(config_path("oracle_rows")).spec, "oracle_goal", True) == (
+        "Oracle goal hypothesis (ORACLE)"
+    )
+    assert parse_pin("oracle_goal=true") == ("oracle_goal", True)
+    with pytest.raises(ConfigError, match="not true or false"):
+        parse_pin("oracle_goal=yes please")
 
 
 @pytest.mark.parametrize("case", sorted(BAD))

@@ -17,8 +17,10 @@ Axis = Literal[
     "relations",
     "radius",
     "theta",
+    "oracle_goal",
 ]
-Scalar = str | int | float
+#: bool first, so that pydantic keeps a YAML true as True rather than 1.
+Scalar = str | bool | int | float
 AXES: Final[tuple[str, ...]] = get_args(Axis)
 
 #: Axis name -> dotted path of the EvalConfig field it sets.
@@ -34,15 +36,20 @@ AXIS_PATHS: Final[dict[str, str]] = {
     "relations": "agent.sernav.relations",
     "radius": "agent.sernav.decision.radius",
     "theta": "agent.sernav.decision.theta",
+    # an oracle row (docs/method.md, "Oracle rows"): true or false
+    "oracle_goal": "agent.sernav.oracle_goal_hypothesis",
 }
 #: The value of an axis whose setting a config dump leaves out at its default (options added
 #: after runs were recorded keep those runs' identities).
 OMITTED_DEFAULTS: Final[dict[str, Scalar]] = {
     "context_strength": 1.0,
     "placement": "at_context",
+    "oracle_goal": False,
 }
 #: Axes whose values are numbers (plotted on a numeric x axis, compared with a tolerance).
 NUMERIC_AXES: Final = frozenset({"context_strength", "noise_scale", "radius", "theta"})
+#: Axes whose values are true or false.
+BOOLEAN_AXES: Final = frozenset({"oracle_goal"})
 #: Axes whose value may name a file (relative paths are taken from the config's folder).
 FILE_AXES: Final = frozenset({"dataset", "noise", "relations"})
 FILE_SUFFIXES: Final = (".yaml", ".yml", ".json", ".json.gz")
@@ -62,6 +69,8 @@ def same_value(a: Scalar, b: Scalar) -> bool:
 
 def format_value(value: Scalar) -> str:
     """Short text of an axis value for labels and ids (``2.3``, ``1``, ``gdino``)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"  # as YAML writes it
     if isinstance(value, float):
         return f"{value:g}"
     return str(value)

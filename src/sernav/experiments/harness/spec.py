@@ -29,7 +29,14 @@ from pydantic import Field, model_validator
 from sernav.config import StrictModel, load_yaml_model, validate_model
 from sernav.errors import ConfigError
 from sernav.experiments.config import EvalConfig
-from sernav.experiments.harness.axes import AXES, NUMERIC_AXES, Axis, Scalar, same_value
+from sernav.experiments.harness.axes import (
+    AXES,
+    BOOLEAN_AXES,
+    NUMERIC_AXES,
+    Axis,
+    Scalar,
+    same_value,
+)
 from sernav.experiments.harness.metrics import METRICS, Metric
 
 #: EvalConfig fields a ``base`` may set (``targets``: the experiment's goal categories, e.g.
@@ -164,7 +171,10 @@ def _check_values(where: str, axis: str, values: list[Scalar]) -> None:
     if not values:
         raise ValueError(f"{where}: no values")
     for v in values:
-        if axis in NUMERIC_AXES:
+        if axis in BOOLEAN_AXES:
+            if not isinstance(v, bool):
+                raise ValueError(f"{where}: {v!r} is not true or false")
+        elif axis in NUMERIC_AXES:
             if isinstance(v, str | bool):
                 raise ValueError(f"{where}: '{v}' is not a number")
         elif not isinstance(v, str):
@@ -201,6 +211,10 @@ def parse_pin(text: str) -> tuple[str, object]:
     name, sep, raw = text.partition("=")
     name, raw = name.strip(), raw.strip()
     if name in AXES and sep:
+        if name in BOOLEAN_AXES:
+            if raw.lower() not in ("true", "false"):
+                raise ConfigError(f"--set {text}: '{raw}' is not true or false")
+            return name, raw.lower() == "true"
         if name not in NUMERIC_AXES:
             return name, raw
         try:
