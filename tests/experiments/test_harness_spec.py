@@ -136,6 +136,26 @@ BAD = {
 }
 
 
+def test_kappa_is_a_numeric_sernav_axis(tmp_path: Path) -> None:
+    path = tmp_path / "kappa.yaml"
+    path.write_text(
+        "name: k\ntitle: t\nbase: {split: val-mini}\n"
+        "grids: [{agent: [sernav, frontier], kappa: [1.5, 2.0]}]\n"
+        "table: {rows: [agent], columns: [kappa], metrics: [success]}\n"
+        "paired: [{axis: kappa, reference: 1.5}]\n"
+    )
+    cells = expand_cells(Experiment.load(path))
+    sernav = {c.axes["kappa"]: c for c in cells if c.axes["agent"] == "sernav"}
+    assert {k: c.config.agent.sernav.decision.kappa for k, c in sernav.items()} == {
+        1.5: 1.5,
+        2.0: 2.0,
+    }
+    assert sernav[1.5].id != sernav[2.0].id
+    # the nearest frontier has no kappa: both grid points are one cell
+    assert len({c.id for c in cells if c.axes["agent"] == "frontier"}) == 1
+    assert parse_pin("kappa=2.25") == ("kappa", 2.25)
+
+
 def test_the_oracle_rows_pair_each_oracle_with_sernav_full() -> None:
     pins = {"split": "val-mini"}
     cells = expand_cells(Experiment.load(config_path("oracle_rows")), pins)

@@ -17,6 +17,7 @@ Axis = Literal[
     "relations",
     "radius",
     "theta",
+    "kappa",
     "oracle_goal",
 ]
 #: bool first, so that pydantic keeps a YAML true as True rather than 1.
@@ -36,6 +37,8 @@ AXIS_PATHS: Final[dict[str, str]] = {
     "relations": "agent.sernav.relations",
     "radius": "agent.sernav.decision.radius",
     "theta": "agent.sernav.decision.theta",
+    # the scale of sigma (Eq. 5), our choice: docs/method.md, the kappa rule
+    "kappa": "agent.sernav.decision.kappa",
     # an oracle row (docs/method.md, "Oracle rows"): true or false
     "oracle_goal": "agent.sernav.oracle_goal_hypothesis",
 }
@@ -47,7 +50,7 @@ OMITTED_DEFAULTS: Final[dict[str, Scalar]] = {
     "oracle_goal": False,
 }
 #: Axes whose values are numbers (plotted on a numeric x axis, compared with a tolerance).
-NUMERIC_AXES: Final = frozenset({"context_strength", "noise_scale", "radius", "theta"})
+NUMERIC_AXES: Final = frozenset({"context_strength", "noise_scale", "radius", "theta", "kappa"})
 #: Axes whose values are true or false.
 BOOLEAN_AXES: Final = frozenset({"oracle_goal"})
 #: Axes whose value may name a file (relative paths are taken from the config's folder).
