@@ -177,7 +177,7 @@ def package_data_path(*parts: str) -> Path:
 BenchmarkVersion = Literal[2, 3]
 BENCHMARK_VERSIONS: Final[tuple[int, ...]] = get_args(BenchmarkVersion)
 #: What every command uses unless told otherwise (``--benchmark-version``).
-DEFAULT_BENCHMARK_VERSION: Final[BenchmarkVersion] = 2
+DEFAULT_BENCHMARK_VERSION: Final[BenchmarkVersion] = 3
 #: The version that run identities, cell ids and run folder names leave unsaid: the one
 #: every result was made with before versions were named. A fixed number, not the default,
 #: so that changing the default changes no identity of a run already on record.
@@ -197,6 +197,12 @@ def benchmark_version(value: int | None) -> BenchmarkVersion:
     raise ConfigError(f"--benchmark-version {value}: no such benchmark version ({known})")
 
 
+def asked_benchmark_version(value: int | None) -> BenchmarkVersion | None:
+    """A ``--benchmark-version`` value checked, or None when none was given: the dataset's
+    own default then (ovon-like's version for ovon-like, sernav.sim.ovon)."""
+    return None if value is None else benchmark_version(value)
+
+
 def benchmark_data_path(kind: str, name: str, version: BenchmarkVersion) -> Path:
     """The packaged YAML of a named dataset or noise profile (``kind``: ``datasets``,
     ``noise``) at a benchmark version: version 2's files sit in ``sernav/data/<kind>/``
@@ -210,14 +216,18 @@ def benchmark_data_path(kind: str, name: str, version: BenchmarkVersion) -> Path
 def apply_overrides(config: M, overrides: Mapping[str, object]) -> M:
     """A copy of ``config`` with dotted-path overrides (``"agent.sernav.theta": 0.5``;
     ``None`` values are skipped), validated again so a bad value gets the usual one-line
-    error naming the command line."""
-    data = config.model_dump(mode="json")
+    error naming the command line.
+
+    Settings the config was given are kept; those it left at their defaults are left out
+    and take their defaults again, so a default that depends on another setting (ovon-like's
+    benchmark version) follows an override of that setting."""
+    data = config.model_dump(mode="json", exclude_unset=True)
     for path, value in overrides.items():
         if value is None:
             continue
         node = data
         *parents, leaf = path.split(".")
         for p in parents:
-            node = node[p]
+            node = node.setdefault(p, {})
         node[leaf] = str(value) if isinstance(value, Path) else value
     return validate_model(type(config), data, "command line")

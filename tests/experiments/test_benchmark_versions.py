@@ -1,5 +1,5 @@
-"""Benchmark versions 2 and 3 (``--benchmark-version``): version 2 stays the default with
-every identity it had, version 3 is its own world (datasets, profiles, cells, folders)."""
+"""Benchmark versions 2 and 3 (``--benchmark-version``): version 3 is the default and its own
+world (datasets, profiles, cells, folders); version 2 keeps every identity it had."""
 
 from __future__ import annotations
 
@@ -11,7 +11,10 @@ from typer.testing import CliRunner
 
 from sernav.cli.app import app
 from sernav.config import (
+    DEFAULT_BENCHMARK_VERSION,
     IMPLICIT_BENCHMARK_VERSION,
+    apply_overrides,
+    asked_benchmark_version,
     benchmark_data_path,
     benchmark_version,
     validate_model,
@@ -60,7 +63,7 @@ def test_version_3_is_another_world_and_another_identity():
 
 @pytest.mark.parametrize("name", ["hm3d-like", "mp3d-like"])
 def test_named_datasets_at_each_version(name):
-    v2 = load_dataset_config(name).config
+    v2 = load_dataset_config(name, 2).config
     v3 = load_dataset_config(name, 3).config
     assert (v2.version, v3.version) == (2, 3)
     assert v2.seed == v3.seed and v2.splits == v3.splits  # the same houses' seeds
@@ -72,7 +75,7 @@ def test_named_datasets_at_each_version(name):
 
 
 def test_version_3_houses_have_more_rooms_than_version_2s():
-    v2 = load_dataset_config("hm3d-like").config.houses
+    v2 = load_dataset_config("hm3d-like", 2).config.houses
     v3 = load_dataset_config("hm3d-like", 3).config.houses
     rooms = [
         (len(generate_house(v2, s, "h").rooms), len(generate_house(v3, s, "h").rooms))
@@ -82,7 +85,8 @@ def test_version_3_houses_have_more_rooms_than_version_2s():
 
 
 def test_a_version_that_does_not_exist_is_a_one_line_error():
-    assert benchmark_version(None) == 2 and benchmark_version(3) == 3
+    assert benchmark_version(None) == DEFAULT_BENCHMARK_VERSION == 3
+    assert benchmark_version(2) == 2 and asked_benchmark_version(None) is None
     with pytest.raises(ConfigError, match="no such benchmark version"):
         benchmark_version(4)
     result = CliRunner().invoke(app, ["dataset", "build", "hm3d-like", "--benchmark-version", "4"])
@@ -92,25 +96,42 @@ def test_a_version_that_does_not_exist_is_a_one_line_error():
         validate_model(EvalConfig, {"benchmark_version": 1}, "eval.yaml")
 
 
-def test_ovon_like_has_only_version_2():
+def test_ovon_like_has_only_version_2_and_runs_there_when_none_is_named():
     with pytest.raises(ConfigError, match="has no benchmark version 3"):
         resolve_dataset("ovon-like", "val-unseen", benchmark_version=3)
+    assert EvalConfig().benchmark_version == 3
+    ovon = EvalConfig(dataset="ovon-like")
+    assert ovon.benchmark_version == 2 and ovon.versions()["noise_profile"] == 2
+    # a default that follows the dataset follows it through a command-line override too
+    assert apply_overrides(EvalConfig(), {"dataset": "ovon-like"}).benchmark_version == 2
+    assert apply_overrides(ovon, {"dataset": "mp3d-like"}).benchmark_version == 3
+    with pytest.raises(ConfigError, match="ovon-like exists only at benchmark version 2"):
+        apply_overrides(EvalConfig(), {"dataset": "ovon-like", "benchmark_version": 3})
+    with pytest.raises(ConfigError, match="ovon-like exists only at benchmark version 2"):
+        validate_model(EvalConfig, {"dataset": "ovon-like", "benchmark_version": 3}, "e.yaml")
 
 
 def test_the_rebuild_command_names_the_version():
     assert rebuild_command("hm3d-like", "val", 7, benchmark_version=3) == (
         "sernav dataset build hm3d-like --split val --dataset-seed 7 --benchmark-version 3 --force"
     )
+    assert rebuild_command("hm3d-like", "val", benchmark_version=2) == (
+        "sernav dataset build hm3d-like --split val --benchmark-version 2 --force"
+    )
     assert (
         rebuild_command("hm3d-like", "val") == "sernav dataset build hm3d-like --split val --force"
+    )
+    # ovon-like has one version: naming it is not needed to rebuild
+    assert rebuild_command("ovon-like", "val-seen", benchmark_version=2) == (
+        "sernav dataset build ovon-like --split val-seen --force"
     )
 
 
 def test_the_harness_takes_the_version_as_a_pin():
     experiment = Experiment.load(ROOT / "configs" / "table1_main.yaml")
     pins: dict[str, object] = {"agent": "vlfm", "dataset": "hm3d-like", "noise": "yolo+gdino"}
-    (v2,) = expand_cells(experiment, pins)
-    (v3,) = expand_cells(experiment, {**pins, "benchmark_version": 3})
+    (v3,) = expand_cells(experiment, pins)
+    (v2,) = expand_cells(experiment, {**pins, "benchmark_version": 2})
     assert v2.config.benchmark_version == 2 and v3.config.benchmark_version == 3
     assert v2.id != v3.id
     assert v3.identity["versions"] == {"noise_profile": 3, "dataset": 3}

@@ -376,7 +376,7 @@ def test_calibrate_smoke_on_val_mini(tmp_path: Path):
     assert -1.0 <= data["vlfm_minus_frontier_sr"] <= 1.0
     assert data["episodes"] == 2 and data["agents"] == ["frontier", "vlfm"]
     assert data["versions"]["noise_profile"] >= 2
-    assert data["benchmark_version"] == 2 and data["store"] is None
+    assert data["benchmark_version"] == 3 and data["store"] is None  # the default
     # every printed key with its interval and band (gdino: no navigation bands)
     assert set(data["keys"]) == set(KEY_FIGURES)
     for key in KEY_FIGURES:

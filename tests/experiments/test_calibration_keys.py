@@ -202,7 +202,7 @@ def test_calibrate_in_a_store_on_val_mini(tmp_path: Path):
     assert len(lines) == 4  # two agents x two episodes, in the harness's store
     cells = json.loads((store / "cells.json").read_text(encoding="utf-8"))
     assert sorted(c["axes"]["agent"] for c in cells.values()) == ["frontier", "vlfm"]
-    assert (store / "calibration-hm3d-like-yolo_gdino" / "report.md").is_file()
+    assert (store / "calibration-hm3d-like-yolo_gdino-v3" / "report.md").is_file()  # default v3
     data = json.loads(out.read_text(encoding="utf-8"))
     assert data["store"] == str(store) and data["episodes"] == 2
     assert len(data["keys"]) == 9

@@ -182,7 +182,7 @@ def test_a_damaged_cached_house_is_one_error_and_dataset_build_force_repairs_it(
     out = tmp_path / "out"
     result = run_eval(config_file, out)
     line = assert_one_line_error(result, str(house), "damaged house file")
-    assert "sernav dataset build hm3d-like --split val-mini --force" in line
+    assert "sernav dataset build hm3d-like --split val-mini --benchmark-version 3 --force" in line
     assert not out.exists()
 
     rebuilt = CliRunner().invoke(app, ["dataset", "build", "hm3d-like", "--force"])
@@ -352,7 +352,11 @@ def test_malformed_records_are_reported_by_line_and_run_again(
 
 def test_the_default_folder_follows_every_result_defining_setting() -> None:
     base = EvalConfig()
-    assert default_out_dir(base) == Path("out/hm3d-like-val-mini-sernav-gdino")
+    # the default version (3) is spelt out; version 2, the implicit one, is not
+    assert default_out_dir(base) == Path("out/hm3d-like-val-mini-sernav-gdino-v3")
+    assert default_out_dir(EvalConfig(benchmark_version=2)) == Path(
+        "out/hm3d-like-val-mini-sernav-gdino"
+    )
     variations = {
         "noise scale": {"perception": {"noise_scale": 2.0}},
         "relations": {"agent": {"name": "sernav", "sernav": {"relations": "random:7"}}},
@@ -365,10 +369,10 @@ def test_the_default_folder_follows_every_result_defining_setting() -> None:
     names = {default_out_dir(EvalConfig.model_validate(v)).name for v in variations.values()}
     assert len(names) == len(variations) and default_out_dir(base).name not in names
     assert default_out_dir(EvalConfig.model_validate(variations["noise scale"])).name == (
-        "hm3d-like-val-mini-sernav-gdino-x2"
+        "hm3d-like-val-mini-sernav-gdino-x2-v3"
     )
     assert default_out_dir(EvalConfig.model_validate(variations["relations"])).name == (
-        "hm3d-like-val-mini-sernav-gdino-rel-random7"
+        "hm3d-like-val-mini-sernav-gdino-rel-random7-v3"
     )
     # issue 31's world axis and oracle rows are spelt out, oracles as oracles
     marked = {

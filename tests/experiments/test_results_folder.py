@@ -304,7 +304,7 @@ def test_a_deleted_episode_file_stops_the_run_and_dataset_stats(
     gone.unlink()
     out = tmp_path / "out"
     line = one_error_line(run_eval(config_file, out), 2, str(gone), "missing")
-    assert "sernav dataset build hm3d-like --split val-mini --force" in line
+    assert "sernav dataset build hm3d-like --split val-mini --benchmark-version 3 --force" in line
     assert not out.exists()
     stats = CliRunner().invoke(app, ["dataset", "stats", "hm3d-like"])
     one_error_line(stats, 2, str(gone))

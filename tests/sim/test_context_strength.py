@@ -245,7 +245,8 @@ def test_context_follows_the_goal_more_and_is_placed_beyond_its_door_above_the_d
     catalog = load_catalog()
     goals = frozenset(catalog.vocabulary("hm3d"))
     relations = load_relations("default", "hm3d")
-    houses = load_dataset_config("hm3d-like").config.houses
+    # version 2's houses: the four the thresholds were set on (on four houses a lift is noisy)
+    houses = load_dataset_config("hm3d-like", 2).config.houses
     by_level = {}
     for level in ("none", "default", "positive"):
         config = houses.model_copy(update={"context_strength": CONTEXT_LEVELS[level]})

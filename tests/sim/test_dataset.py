@@ -202,7 +202,7 @@ def test_named_datasets_have_the_required_splits(name: str) -> None:
     assert val.num_houses is not None and val.num_houses >= 100
     assert val.num_houses * val.episodes_per_house >= 1000
     assert mini.num_houses is not None and mini.num_houses * mini.episodes_per_house >= 50
-    assert cfg.version == 2
+    assert cfg.version == 3  # the default benchmark version
     lo, hi = cfg.houses.area_range_m2
     assert 60.0 <= lo < hi <= 1000.0 and cfg.houses.room_count_range[0] >= 4
 

@@ -141,9 +141,9 @@ def test_the_same_seed_gives_the_same_v2_house() -> None:
     assert a.metadata["cooccurrence"] == load_cooccurrence().digest
 
 
-def test_named_datasets_are_version_2() -> None:
+def test_named_datasets_are_version_2_at_benchmark_version_2() -> None:
     for name in DATASETS:
-        assert load_dataset_config(name).config.version == 2
+        assert load_dataset_config(name, 2).config.version == 2
 
 
 # ------------------------------------------------------------------------- statistics

@@ -225,7 +225,7 @@ def test_a_dataset_seed_gives_the_seeded_houses_and_a_cache_of_its_own(tmp_path:
     stored = yaml.safe_load((tmp_path / "seeded" / CONFIG_FILE).read_text("utf-8"))
     assert stored["houses_seed"] == 12
     # the seeded houses are those of hm3d-like val built with the same dataset seed
-    source = with_seed(load_dataset_config(cfg.houses_from), 12)
+    source = with_seed(load_dataset_config(cfg.houses_from, OVON_BENCHMARK_VERSION), 12)
     one = source.config.model_copy(
         update={"splits": {cfg.house_split: SplitConfig(num_houses=1, episodes_per_house=1)}}
     )

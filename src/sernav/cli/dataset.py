@@ -18,6 +18,7 @@ from sernav.cli.options import (
     context_strength_value,
     fail,
 )
+from sernav.config import asked_benchmark_version
 from sernav.config import benchmark_version as checked_version
 from sernav.errors import ConfigError, SernavError
 from sernav.experiments.preflight import check_writable
@@ -149,7 +150,7 @@ def dataset_stats(
             seed=dataset_seed,
             check=True,
             context_strength=strength,
-            benchmark_version=checked_version(benchmark_version),
+            benchmark_version=asked_benchmark_version(benchmark_version),
         )
         print(format_summary(f"{dataset} {split}", split_stats(data).summary()))
     except SernavError as exc:

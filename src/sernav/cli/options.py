@@ -25,9 +25,11 @@ from sernav.cli.choices import (
     SPLIT_HELP,
     VARIANT_HELP,
 )
+from sernav.config import BENCHMARK_VERSIONS, DEFAULT_BENCHMARK_VERSION
 from sernav.errors import ConfigError, SernavError
 from sernav.sim.dataset import ObjectNavDataset
 from sernav.sim.generator.context import MAX_CONTEXT_STRENGTH, parse_context_strength
+from sernav.sim.ovon import OVON_BENCHMARK_VERSION
 
 #: Messages go to stderr, soft-wrapped so that one-line errors stay one line.
 console = Console(stderr=True, soft_wrap=True)
@@ -65,8 +67,10 @@ ContextStrengthOption = Annotated[
 BenchmarkVersionOption = Annotated[
     int | None,
     typer.Option(
-        help="Benchmark version of the named datasets and noise profiles: 2 (default) or 3 "
-        "(docs/datasets.md)."
+        help="Benchmark version of the named datasets and noise profiles: "
+        f"{' or '.join(str(v) for v in BENCHMARK_VERSIONS)} (default "
+        f"{DEFAULT_BENCHMARK_VERSION}; ovon-like exists at {OVON_BENCHMARK_VERSION} only; "
+        "docs/datasets.md)."
     ),
 ]
 SeedOption = Annotated[

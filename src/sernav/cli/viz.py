@@ -20,8 +20,7 @@ from sernav.cli.options import (
     fail,
     notice,
 )
-from sernav.config import apply_overrides
-from sernav.config import benchmark_version as checked_version
+from sernav.config import apply_overrides, asked_benchmark_version
 from sernav.episode.loop import AgentEnv, EpisodeHooks
 from sernav.errors import SernavError
 from sernav.experiments.config import EvalConfig
@@ -52,7 +51,10 @@ def render(
     try:
         check_writable(out)
         data = resolve_dataset(
-            dataset, split, seed=dataset_seed, benchmark_version=checked_version(benchmark_version)
+            dataset,
+            split,
+            seed=dataset_seed,
+            benchmark_version=asked_benchmark_version(benchmark_version),
         )
         check_episode(episode, data, f"{dataset} {split}")
         env = ObjectNavEnv(data, notify=notice)

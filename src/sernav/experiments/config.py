@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 from pathlib import Path
+from typing import Any
 
 from pydantic import Field, field_validator, model_validator
 
@@ -33,12 +34,26 @@ class PerceptionConfig(StrictModel):
     models: Path | None = None
 
 
+def _dataset_default_version(fields: dict[str, Any]) -> BenchmarkVersion:
+    """The benchmark version of a run that names none: ovon-like's own for ovon-like, the
+    default for every other dataset (sernav.sim.ovon.default_benchmark_version)."""
+    from sernav.sim.ovon import default_benchmark_version
+
+    dataset = fields.get("dataset")
+    return (
+        default_benchmark_version(dataset)
+        if isinstance(dataset, str)
+        else (DEFAULT_BENCHMARK_VERSION)
+    )
+
+
 class EvalConfig(StrictModel):
+    dataset: str = "hm3d-like"
     #: Version of the packaged benchmark (named datasets and noise profiles together;
     #: ``--benchmark-version``, docs/datasets.md). A dataset or profile given as a file is
-    #: that file, whatever the version.
-    benchmark_version: BenchmarkVersion = DEFAULT_BENCHMARK_VERSION
-    dataset: str = "hm3d-like"
+    #: that file, whatever the version. Unset: the default, or ovon-like's own version
+    #: for ovon-like (it exists at one version only).
+    benchmark_version: BenchmarkVersion = Field(default_factory=_dataset_default_version)
     split: str = "val-mini"
     #: Seed of the dataset's houses and episodes (None: the dataset's own seed).
     dataset_seed: int | None = Field(default=None, ge=0)
@@ -76,6 +91,18 @@ class EvalConfig(StrictModel):
         if self.goal is not None and self.targets is not None:
             raise ValueError(
                 "goal and targets: give one (goal asks for a phrase, targets keep categories)"
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _ovon_like_has_one_version(self) -> EvalConfig:
+        from sernav.sim.ovon import OVON_BENCHMARK_VERSION, is_ovon_dataset
+
+        if is_ovon_dataset(self.dataset) and self.benchmark_version != OVON_BENCHMARK_VERSION:
+            raise ValueError(
+                f"benchmark_version {self.benchmark_version}: {self.dataset} exists only at "
+                f"benchmark version {OVON_BENCHMARK_VERSION} (its houses are hm3d-like's of "
+                f"version {OVON_BENCHMARK_VERSION})"
             )
         return self
 

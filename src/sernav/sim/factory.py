@@ -7,7 +7,7 @@ from pathlib import Path
 
 import platformdirs
 
-from sernav.config import DEFAULT_BENCHMARK_VERSION, BenchmarkVersion
+from sernav.config import BenchmarkVersion
 from sernav.errors import ConfigError
 from sernav.sim.dataset import (
     ObjectNavDataset,
@@ -21,6 +21,7 @@ from sernav.sim.manifest import adopt_cached
 from sernav.sim.ovon import (
     OVON_BENCHMARK_VERSION,
     cached_ovon_split,
+    default_benchmark_version,
     is_ovon_dataset,
     is_ovon_split_file,
     load_ovon_split,
@@ -41,10 +42,11 @@ def resolve_dataset(
     progress: Callable[[int, int], None] | None = None,
     check: bool = False,
     context_strength: float | None = None,
-    benchmark_version: BenchmarkVersion = DEFAULT_BENCHMARK_VERSION,
+    benchmark_version: BenchmarkVersion | None = None,
 ) -> ObjectNavDataset:
     """Load a split: from a split ``.json.gz`` directly, else from a named dataset (at
-    ``benchmark_version``) or a dataset YAML (built into the cache on first use; ``seed``
+    ``benchmark_version``; None: the dataset's default, ovon-like's own for ovon-like) or a
+    dataset YAML (built into the cache on first use; ``seed``
     overrides the dataset seed).
 
     ``check``: also read every house file the episodes use and compare the split with its
@@ -59,6 +61,8 @@ def resolve_dataset(
         is_ovon_dataset(text) or text.endswith((".json.gz", ".json"))
     ):
         raise ConfigError(f"{text}: --context-strength needs a dataset that generates houses")
+    if benchmark_version is None:
+        benchmark_version = default_benchmark_version(text)
     if is_ovon_dataset(text) and benchmark_version != OVON_BENCHMARK_VERSION:
         raise ConfigError(
             f"{text}: has no benchmark version {benchmark_version} "
@@ -146,14 +150,15 @@ def rebuild_command(
     seed: int | None = None,
     *,
     context_strength: float | None = None,
-    benchmark_version: BenchmarkVersion = DEFAULT_BENCHMARK_VERSION,
+    benchmark_version: BenchmarkVersion | None = None,
 ) -> str:
     """The command that builds a cached split again (the two world settings by keyword:
-    both are numbers, and a positional one would be taken for the other)."""
+    both are numbers, and a positional one would be taken for the other). A version given
+    is spelt out, so the command stays right when the default moves; ovon-like has one."""
     seed_option = "" if seed is None else f" --dataset-seed {seed}"
     if context_strength is not None:
         seed_option += f" --context-strength {context_strength:g}"
-    if benchmark_version != DEFAULT_BENCHMARK_VERSION:
+    if benchmark_version is not None and not is_ovon_dataset(dataset):
         seed_option += f" --benchmark-version {benchmark_version}"
     return f"sernav dataset build {dataset} --split {split}{seed_option} --force"
 
@@ -167,7 +172,7 @@ def make_env(
     cache_dir: Path | None = None,
     notify: Callable[[str], None] | None = None,
     progress: Callable[[int, int], None] | None = None,
-    benchmark_version: BenchmarkVersion = DEFAULT_BENCHMARK_VERSION,
+    benchmark_version: BenchmarkVersion | None = None,
 ) -> ObjectNavEnv:
     """An environment over ``dataset`` / ``split``, e.g. ``make_env("hm3d-like", "val-mini")``."""
     data = resolve_dataset(

@@ -46,6 +46,7 @@ import yaml
 from pydantic import Field
 
 from sernav.config import (
+    DEFAULT_BENCHMARK_VERSION,
     BenchmarkVersion,
     StrictModel,
     package_data_path,
@@ -120,6 +121,12 @@ class OvonDatasetConfig(StrictModel):
 
 def is_ovon_dataset(name: str | Path) -> bool:
     return str(name) in OVON_DATASETS
+
+
+def default_benchmark_version(dataset: str | Path) -> BenchmarkVersion:
+    """The benchmark version a run over ``dataset`` uses unless told otherwise: ovon-like's
+    own (:data:`OVON_BENCHMARK_VERSION`), the default for every other dataset."""
+    return OVON_BENCHMARK_VERSION if is_ovon_dataset(dataset) else DEFAULT_BENCHMARK_VERSION
 
 
 def load_ovon_config(name: str) -> OvonDatasetConfig:
