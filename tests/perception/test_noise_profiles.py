@@ -117,7 +117,7 @@ def test_packaged_profile_parameters_are_pinned_to_their_version(name, benchmark
 def test_version_3_profiles_differ_from_version_2_only_where_the_fit_moved_them(name):
     """docs/perception.md, version 3: the fit moved YOLO's far confidence of correct
     detections (0.60 -> 0.42) and nothing else."""
-    v2 = load_noise_profile(name, 1.0).model_dump(mode="json")
+    v2 = load_noise_profile(name, 1.0, benchmark_version=2).model_dump(mode="json")
     v3 = load_noise_profile(name, 1.0, benchmark_version=3).model_dump(mode="json")
     assert v2.pop("version") == 2 and v3.pop("version") == 3
     if name == "yolo+gdino":  # YOLO's numbers are the override of the COCO labels

@@ -118,7 +118,10 @@ def test_an_unrelated_phrase_or_one_naming_another_category_gets_no_sofa_lookali
 
 
 def _canonical_digest(noise: str) -> str:
-    det = SimulatedDetector(load_noise_profile(noise, 1.0), GroundTruthFeed(), 11)
+    # version 2's profiles, those the digests were pinned on (and ovon-like's version)
+    det = SimulatedDetector(
+        load_noise_profile(noise, 1.0, benchmark_version=2), GroundTruthFeed(), 11
+    )
     rects = [
         *grid_of("armchair", 3.5, count=8),
         Rect("sofa", 20, 300, 300, 420, 2.0),
