@@ -176,7 +176,8 @@ def package_data_path(*parts: str) -> Path:
 #: is the calibration of issue 13; version 3 the whole-split calibration of issue 30.
 BenchmarkVersion = Literal[2, 3]
 BENCHMARK_VERSIONS: Final[tuple[int, ...]] = get_args(BenchmarkVersion)
-#: What every command uses unless told otherwise (``--benchmark-version``).
+#: What every command uses unless told otherwise (``--benchmark-version``): version 3 since
+#: its check on other houses met the rule written before it ran (docs/perception.md).
 DEFAULT_BENCHMARK_VERSION: Final[BenchmarkVersion] = 3
 #: The version that run identities, cell ids and run folder names leave unsaid: the one
 #: every result was made with before versions were named. A fixed number, not the default,
