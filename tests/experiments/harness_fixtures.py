@@ -6,6 +6,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from sernav.episode.records import EpisodeRecord
 from sernav.experiments.harness.spec import Experiment
 
@@ -32,6 +34,15 @@ grids: [{noise_scale: [0.0, 1.0]}]
 table: {rows: [agent], columns: [noise_scale], metrics: [success, spl]}
 plots: [{kind: curve, name: noise, x: noise_scale, y: [success]}]
 """
+
+
+def small_camera_config(folder: Path, steps: int) -> Path:
+    """``folder/eval.yaml``: an evaluation config with a 160x120 camera and ``steps`` steps
+    per episode, for the tools' ``--config`` (cheap episodes)."""
+    path = folder / "eval.yaml"
+    env = {"width": 160, "height": 120, "max_episode_steps": steps}
+    path.write_text(yaml.safe_dump({"env": env}), encoding="utf-8")
+    return path
 
 
 def small_experiment(folder: Path) -> Experiment:

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-import yaml
+from tests.experiments.harness_fixtures import small_camera_config
 from typer.testing import CliRunner
 
 import sernav.experiments.activation_audit as audit_module
@@ -292,11 +292,7 @@ def test_the_audit_reads_every_decision_and_changes_nothing_about_the_episode() 
 
 @pytest.mark.slow
 def test_activation_audit_command_writes_the_summary_and_decisions(tmp_path: Path) -> None:
-    config = tmp_path / "eval.yaml"
-    config.write_text(
-        yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 60}}),
-        encoding="utf-8",
-    )
+    config = small_camera_config(tmp_path, 60)
     out = tmp_path / "audit.json"
     args = ["activation-audit", "--split", "val-mini", "--episodes", "1", "--config", str(config)]
     result = CliRunner().invoke(app, [*args, "--relations", "random:3", "--json", str(out)])
@@ -317,11 +313,7 @@ def test_activation_audit_command_writes_the_summary_and_decisions(tmp_path: Pat
 def test_an_audit_with_a_store_resumes_without_running_an_episode_again(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    config = tmp_path / "eval.yaml"
-    config.write_text(
-        yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 60}}),
-        encoding="utf-8",
-    )
+    config = small_camera_config(tmp_path, 60)
     store = tmp_path / "store"
     args = ["activation-audit", "--split", "val-mini", "--episodes", "1", "--config", str(config)]
     args += ["--store", str(store)]

@@ -10,9 +10,9 @@ from typing import Any
 
 import numpy as np
 import pytest
-import yaml
 from hypothesis import given
 from hypothesis import strategies as st
+from tests.experiments.harness_fixtures import small_camera_config
 from tests.perception.perception_scenes import Rect, make_view
 from typer.testing import CliRunner
 
@@ -330,11 +330,7 @@ FRACTIONS = (
 
 @pytest.mark.slow
 def test_calibrate_smoke_on_val_mini(tmp_path: Path):
-    config = tmp_path / "eval.yaml"
-    config.write_text(
-        yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 120}}),
-        encoding="utf-8",
-    )
+    config = small_camera_config(tmp_path, 120)
     out = tmp_path / "cal.json"
     plot = tmp_path / "cal.png"
     args = [

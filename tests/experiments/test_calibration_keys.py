@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
+from tests.experiments.harness_fixtures import small_camera_config
 from typer.testing import CliRunner
 
 from sernav.cli import app
@@ -174,11 +174,7 @@ def test_calibration_cells_are_table_1s_cells_of_the_same_settings():
 
 @pytest.mark.slow
 def test_calibrate_in_a_store_on_val_mini(tmp_path: Path):
-    config = tmp_path / "eval.yaml"
-    config.write_text(
-        yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 60}}),
-        encoding="utf-8",
-    )
+    config = small_camera_config(tmp_path, 60)
     store = tmp_path / "store"
     out = tmp_path / "cal.json"
     args = [

@@ -9,8 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import yaml
-from tests.experiments.harness_fixtures import comparable
+from tests.experiments.harness_fixtures import comparable, small_camera_config
 from typer.testing import CliRunner
 
 import sernav.experiments.kappa as kappa_module
@@ -70,11 +69,7 @@ def test_kappa_precision_runs_in_the_world_it_is_asked_for(
         return real(*args, **kwargs)
 
     monkeypatch.setattr(world_module, "resolve_dataset", recording)
-    config = tmp_path / "eval.yaml"
-    config.write_text(
-        yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 60}}),
-        encoding="utf-8",
-    )
+    config = small_camera_config(tmp_path, 60)
     out, store = tmp_path / "kappa.json", tmp_path / "store"
     args = ["kappa-precision", "--split", "val-mini", "--episodes", "1", "--config", str(config)]
     args += ["--benchmark-version", "3", "--store", str(store)]
@@ -192,11 +187,7 @@ def test_kappa_precision_fills_the_calibration_agents_cells_of_an_experiment(
     # The episodes kappa-precision runs are the records of the cells any experiment with
     # the same settings makes: the same keys and the same results as the harness's own
     # run, so the experiment on that folder runs nothing.
-    config = tmp_path / "eval.yaml"
-    config.write_text(
-        yaml.safe_dump({"env": {"width": 160, "height": 120, "max_episode_steps": 24}}),
-        encoding="utf-8",
-    )
+    config = small_camera_config(tmp_path, 24)
     shared = tmp_path / "shared"
     args = ["kappa-precision", "--split", "val-mini", "--episodes", "1", "--config", str(config)]
     args += ["--results", str(shared), "--json", str(tmp_path / "kappa.json")]

@@ -40,12 +40,12 @@ from sernav.sim.dataset import (
 from sernav.sim.factory import resolve_dataset
 from sernav.sim.generator.context import context_level_name
 from sernav.sim.ovon import (
-    OVON_BENCHMARK_VERSION,
     build_ovon_split,
     cached_ovon_split,
     is_ovon_dataset,
     load_ovon_config,
     load_ovon_split,
+    ovon_version_problem,
 )
 from sernav.sim.stats import format_summary, split_stats
 from sernav.vocabulary.relations import load_relations
@@ -72,8 +72,9 @@ def dataset_build(
         if is_ovon_dataset(dataset):
             if strength is not None:
                 raise ConfigError(f"{dataset}: --context-strength needs generated houses")
-            if benchmark_version is not None and version != OVON_BENCHMARK_VERSION:
-                raise ConfigError(f"{dataset}: has no benchmark version {version}")
+            problem = ovon_version_problem(dataset, version)
+            if benchmark_version is not None and problem is not None:
+                raise ConfigError(problem)
             build_ovon(dataset, split, out, force, dataset_seed)
             return
         source = with_context_strength(

@@ -39,12 +39,8 @@ def _dataset_default_version(fields: dict[str, Any]) -> BenchmarkVersion:
     default for every other dataset (sernav.sim.ovon.default_benchmark_version)."""
     from sernav.sim.ovon import default_benchmark_version
 
-    dataset = fields.get("dataset")
-    return (
-        default_benchmark_version(dataset)
-        if isinstance(dataset, str)
-        else (DEFAULT_BENCHMARK_VERSION)
-    )
+    # no dataset here: it failed validation, which reports it
+    return default_benchmark_version(str(fields.get("dataset", "")))
 
 
 class EvalConfig(StrictModel):
@@ -96,14 +92,11 @@ class EvalConfig(StrictModel):
 
     @model_validator(mode="after")
     def _ovon_like_has_one_version(self) -> EvalConfig:
-        from sernav.sim.ovon import OVON_BENCHMARK_VERSION, is_ovon_dataset
+        from sernav.sim.ovon import ovon_version_problem
 
-        if is_ovon_dataset(self.dataset) and self.benchmark_version != OVON_BENCHMARK_VERSION:
-            raise ValueError(
-                f"benchmark_version {self.benchmark_version}: {self.dataset} exists only at "
-                f"benchmark version {OVON_BENCHMARK_VERSION} (its houses are hm3d-like's of "
-                f"version {OVON_BENCHMARK_VERSION})"
-            )
+        problem = ovon_version_problem(self.dataset, self.benchmark_version)
+        if problem is not None:
+            raise ValueError(problem)
         return self
 
     @field_validator("context_strength")

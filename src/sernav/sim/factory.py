@@ -19,12 +19,12 @@ from sernav.sim.dataset import (
 from sernav.sim.env import EnvConfig, ObjectNavEnv
 from sernav.sim.manifest import adopt_cached
 from sernav.sim.ovon import (
-    OVON_BENCHMARK_VERSION,
     cached_ovon_split,
     default_benchmark_version,
     is_ovon_dataset,
     is_ovon_split_file,
     load_ovon_split,
+    ovon_version_problem,
 )
 
 
@@ -63,11 +63,9 @@ def resolve_dataset(
         raise ConfigError(f"{text}: --context-strength needs a dataset that generates houses")
     if benchmark_version is None:
         benchmark_version = default_benchmark_version(text)
-    if is_ovon_dataset(text) and benchmark_version != OVON_BENCHMARK_VERSION:
-        raise ConfigError(
-            f"{text}: has no benchmark version {benchmark_version} "
-            f"(its houses are hm3d-like's of version {OVON_BENCHMARK_VERSION})"
-        )
+    problem = ovon_version_problem(text, benchmark_version)
+    if problem is not None:
+        raise ConfigError(problem)
     if is_ovon_dataset(text) or (text.endswith(".json.gz") and is_ovon_split_file(Path(text))):
         return _resolve_ovon(text, split, seed, cache_dir, progress, check)
     if text.endswith(".json.gz") or text.endswith(".json"):

@@ -123,6 +123,17 @@ def is_ovon_dataset(name: str | Path) -> bool:
     return str(name) in OVON_DATASETS
 
 
+def ovon_version_problem(dataset: str | Path, version: int) -> str | None:
+    """Why ``dataset`` cannot run at benchmark ``version``, or None: ovon-like exists at one
+    version (every check of it says so in these words)."""
+    if not is_ovon_dataset(dataset) or version == OVON_BENCHMARK_VERSION:
+        return None
+    return (
+        f"{dataset}: has no benchmark version {version} ({dataset} exists only at benchmark "
+        f"version {OVON_BENCHMARK_VERSION}: its houses are hm3d-like's of that version)"
+    )
+
+
 def default_benchmark_version(dataset: str | Path) -> BenchmarkVersion:
     """The benchmark version a run over ``dataset`` uses unless told otherwise: ovon-like's
     own (:data:`OVON_BENCHMARK_VERSION`), the default for every other dataset."""
